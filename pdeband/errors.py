@@ -1,0 +1,87 @@
+"""Errors raised by pdeband.
+
+Every error that bad input can cause is a :class:`PdebandError`. Errors about a
+single parameter are :class:`ParameterError` and name the parameter, the value
+given and the allowed range, so that a message reads as one complete sentence.
+
+.. autosummary::
+   :nosignatures:
+
+   PdebandError
+   ParameterError
+   InfeasibleSurfaceError
+"""
+
+from __future__ import annotations
+
+import math
+
+
+class PdebandError(ValueError):
+    """Base class of all errors caused by invalid input to pdeband."""
+
+
+class ParameterError(PdebandError):
+    """A parameter has a value outside its allowed range.
+
+    Args:
+        parameter: Name of the parameter, e.g. ``"drum.radius"``.
+        value: The value that was given.
+        allowed: Human-readable description of the allowed range.
+        hint: Optional advice on how to fix the input.
+    """
+
+    def __init__(self, parameter: str, value: object, allowed: str, hint: str = ""):
+        self.parameter = parameter
+        self.value = value
+        self.allowed = allowed
+        self.hint = hint
+        message = f"{parameter} = {value!r} is invalid: allowed is {allowed}"
+        if hint:
+            message += f"; {hint}"
+        super().__init__(message)
+
+
+class InfeasibleSurfaceError(PdebandError):
+    """The free-surface equation has no solution for the given inputs.
+
+    A steady free surface exists only if the flux coefficient ``K`` exceeds a
+    critical value that depends on the fill and the friction. The message states
+    ``K``, its critical value and by what factor the flowing-layer depth or the
+    rotation rate would have to change.
+
+    Args:
+        model: Name of the free-surface model (``"bagnold"`` or ``"newton"``).
+        K: The flux coefficient of the scene.
+        K_critical: The smallest ``K`` for which a surface exists (NaN if it
+            was not computed).
+        depth_exponent: Power of the flowing-layer depth in ``K``.
+        reading: The reading of the thesis used to compute ``K``.
+    """
+
+    def __init__(
+        self, model: str, K: float, K_critical: float, depth_exponent: float, reading: str
+    ):
+        self.model = model
+        self.K = K
+        self.K_critical = K_critical
+        if math.isnan(K_critical):
+            super().__init__(
+                f"no steady {model} free surface: K = {K:.4g} is below its critical value "
+                f"for this fill and friction (reading '{reading}'; critical value not computed)"
+            )
+            return
+        ratio = K_critical / K
+        depth_factor = ratio ** (1.0 / depth_exponent)
+        message = (
+            f"no steady {model} free surface: K = {K:.4g} is below its critical value "
+            f"{K_critical:.4g} for this fill and friction (reading '{reading}'); "
+            f"K must grow by a factor {ratio:.3g}: multiply the flowing-layer depth by "
+            f"{depth_factor:.3g} or divide the rotation rate by {ratio:.3g}"
+        )
+        if reading == "as-printed" and 2 * math.pi * K > K_critical:
+            message += (
+                f"; the reading 'omega-rev-per-s' (omega in rev/s in K, as the thesis's "
+                f"Table 3.1 needs) gives K = {2 * math.pi * K:.4g}, which is feasible"
+            )
+        super().__init__(message)

@@ -1,0 +1,506 @@
+"""Physical parameters of a drum, its operation, its material and its species.
+
+All quantities are in SI units (metres, seconds, radians, kilograms). Unit
+helpers exist only at the edges: :meth:`Operation.from_rpm`,
+:meth:`Operation.from_fraction_of_critical` and the ``rpm`` properties. Every
+class is immutable and validates its values on construction, raising
+:class:`~pdeband.errors.ParameterError` that names the parameter.
+
+.. autosummary::
+   :nosignatures:
+
+   Drum
+   Operation
+   Material
+   Species
+   Mixture
+   critical_speed
+   bagnold_linear_concentration
+   friction_law_flowing_layer_depth
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from .errors import ParameterError
+
+STANDARD_GRAVITY = 9.81
+"""Gravitational acceleration in m/s^2 (the thesis's value)."""
+
+RANDOM_CLOSE_PACKING = 0.63
+"""Critical solid volume fraction phi_c of Bagnold's linear concentration."""
+
+
+def _check_positive(name: str, value: float) -> float:
+    """Return ``value`` as float, raising if it is not a finite positive number."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "a positive number") from None
+    if not math.isfinite(number) or number <= 0:
+        raise ParameterError(name, value, "a finite number > 0")
+    return number
+
+
+def _check_range(
+    name: str, value: float, low: float, high: float, *, closed_low: bool, closed_high: bool
+) -> float:
+    """Return ``value`` as float, raising if it lies outside the given interval."""
+    left = "[" if closed_low else "("
+    right = "]" if closed_high else ")"
+    allowed = f"a number in {left}{low:g}, {high:g}{right}"
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, allowed) from None
+    above = number >= low if closed_low else number > low
+    below = number <= high if closed_high else number < high
+    if not (math.isfinite(number) and above and below):
+        raise ParameterError(name, value, allowed)
+    return number
+
+
+def critical_speed(drum_diameter: float, grain_size: float, gravity: float = STANDARD_GRAVITY):
+    """Critical rotation rate at which the outermost grains centrifuge (eq. 3.15).
+
+    The thesis labels ``N_c = (1/2 pi) sqrt(2 g / (D - d))`` as rpm; with ``D``
+    and ``d`` in metres it is in revolutions per second (DESIGN.md section 2.4).
+
+    Args:
+        drum_diameter: Inner drum diameter ``D`` in m.
+        grain_size: Grain diameter ``d`` in m.
+        gravity: Gravitational acceleration in m/s^2.
+
+    Returns:
+        float: The critical speed in revolutions per second.
+    """
+    drum_diameter = _check_positive("drum.diameter", drum_diameter)
+    grain_size = _check_positive("material.grain_size", grain_size)
+    if grain_size >= drum_diameter:
+        raise ParameterError(
+            "material.grain_size", grain_size, f"less than the drum diameter {drum_diameter:g} m"
+        )
+    return math.sqrt(2 * gravity / (drum_diameter - grain_size)) / (2 * math.pi)
+
+
+def bagnold_linear_concentration(
+    solid_fraction: float, critical_fraction: float = RANDOM_CLOSE_PACKING
+) -> float:
+    """Bagnold's linear concentration as printed in section 3.4.
+
+    ``lambda = (1 - 7 phi / 16) / (1 - phi / phi_c)^2 - 1``. It gives 324 at
+    ``phi = 0.6`` whereas the thesis's Table 3.1 uses 5.5 (DESIGN.md section
+    2.1), so :class:`Material` also accepts the value directly.
+
+    Args:
+        solid_fraction: Solid volume fraction ``phi``.
+        critical_fraction: Critical volume fraction ``phi_c``.
+
+    Returns:
+        float: The linear concentration ``lambda`` (dimensionless).
+    """
+    phi = _check_range(
+        "material.solid_fraction", solid_fraction, 0, critical_fraction,
+        closed_low=False, closed_high=False,
+    )
+    return (1 - 7 * phi / 16) / (1 - phi / critical_fraction) ** 2 - 1
+
+
+def friction_law_flowing_layer_depth(
+    drum_length: float,
+    interparticle_friction: float,
+    basal_friction: float,
+    end_wall_friction: float,
+) -> float:
+    """Flowing-layer depth from the friction law of eq. 3.8.
+
+    Setting ``tan(theta) = mu_b`` at the base ``x = x0`` of the layer in
+    ``tan(theta) = mu_i + (x / W) mu_w`` gives ``x0 = W (mu_b - mu_i) / mu_w``.
+    For the Table 3.1 frictions this is 0.127 m whereas the table lists
+    0.0483 m (DESIGN.md section 2.2), so :class:`Material` also accepts the
+    depth directly.
+
+    Args:
+        drum_length: Drum length ``W`` in m.
+        interparticle_friction: Inter-particle friction ``mu_i``.
+        basal_friction: Basal friction ``mu_b``.
+        end_wall_friction: End-wall friction ``mu_w``.
+
+    Returns:
+        float: The flowing-layer depth ``x0`` in m.
+    """
+    drum_length = _check_positive("drum.length", drum_length)
+    end_wall_friction = _check_positive("drum.end_wall_friction", end_wall_friction)
+    if basal_friction <= interparticle_friction:
+        raise ParameterError(
+            "material.basal_friction", basal_friction,
+            f"greater than material.interparticle_friction = {interparticle_friction:g}",
+        )
+    return drum_length * (basal_friction - interparticle_friction) / end_wall_friction
+
+
+@dataclass(frozen=True)
+class Drum:
+    """Geometry of a horizontal cylindrical drum.
+
+    Args:
+        radius: Inner radius ``R`` in m.
+        length: Inner length ``W`` between the end walls in m.
+        end_wall_friction: Friction coefficient ``mu_w`` between grains and the
+            end walls (eq. 3.8).
+    """
+
+    radius: float
+    length: float
+    end_wall_friction: float = 0.63
+
+    def __post_init__(self):
+        object.__setattr__(self, "radius", _check_positive("drum.radius", self.radius))
+        object.__setattr__(self, "length", _check_positive("drum.length", self.length))
+        object.__setattr__(
+            self,
+            "end_wall_friction",
+            _check_range(
+                "drum.end_wall_friction", self.end_wall_friction, 0, 10,
+                closed_low=False, closed_high=True,
+            ),
+        )
+
+    @property
+    def diameter(self) -> float:
+        """float: Inner diameter ``D = 2 R`` in m."""
+        return 2 * self.radius
+
+
+@dataclass(frozen=True)
+class Operation:
+    """How the drum is run: its rotation rate and its dilated fill.
+
+    Args:
+        rotation_rate: Angular velocity ``omega`` in rad/s. Use
+            :meth:`from_rpm` or :meth:`from_fraction_of_critical` for other units.
+        fill: Dilated filling fraction ``alpha_d``: the area of the bed in the
+            cross-section divided by the area of the drum's cross-section, in
+            (0, 1).
+    """
+
+    rotation_rate: float
+    fill: float = 0.4137
+
+    def __post_init__(self):
+        object.__setattr__(
+            self, "rotation_rate", _check_positive("operation.rotation_rate", self.rotation_rate)
+        )
+        object.__setattr__(
+            self,
+            "fill",
+            _check_range("operation.fill", self.fill, 0, 1, closed_low=False, closed_high=False),
+        )
+
+    @classmethod
+    def from_rpm(cls, rpm: float, fill: float = 0.4137) -> Operation:
+        """Operation from a rotation rate in revolutions per minute.
+
+        Args:
+            rpm: Rotation rate in rpm.
+            fill: Dilated filling fraction.
+
+        Returns:
+            Operation: The operation with ``rotation_rate`` in rad/s.
+        """
+        rpm = _check_positive("operation.rpm", rpm)
+        return cls(rotation_rate=rpm * 2 * math.pi / 60, fill=fill)
+
+    @classmethod
+    def from_rad_per_s(cls, rad_per_s: float, fill: float = 0.4137) -> Operation:
+        """Operation from a rotation rate in rad/s (the native unit).
+
+        Args:
+            rad_per_s: Angular velocity in rad/s.
+            fill: Dilated filling fraction.
+
+        Returns:
+            Operation: The operation.
+        """
+        return cls(rotation_rate=rad_per_s, fill=fill)
+
+    @classmethod
+    def from_fraction_of_critical(
+        cls, fraction: float, drum: Drum, grain_size: float, fill: float = 0.4137
+    ) -> Operation:
+        """Operation at a fraction of the critical speed of eq. 3.15.
+
+        Args:
+            fraction: Fraction of the critical speed, in (0, 1].
+            drum: The drum, for its diameter.
+            grain_size: Grain diameter in m.
+            fill: Dilated filling fraction.
+
+        Returns:
+            Operation: The operation.
+        """
+        fraction = _check_range(
+            "operation.fraction_of_critical", fraction, 0, 1, closed_low=False, closed_high=True
+        )
+        rev_per_s = critical_speed(drum.diameter, grain_size) * fraction
+        return cls(rotation_rate=2 * math.pi * rev_per_s, fill=fill)
+
+    @property
+    def rev_per_s(self) -> float:
+        """float: Rotation rate in revolutions per second."""
+        return self.rotation_rate / (2 * math.pi)
+
+    @property
+    def rpm(self) -> float:
+        """float: Rotation rate in revolutions per minute."""
+        return self.rev_per_s * 60
+
+    @property
+    def period(self) -> float:
+        """float: Duration of one drum rotation in s."""
+        return 1 / self.rev_per_s
+
+    def fraction_of_critical(self, drum: Drum, grain_size: float) -> float:
+        """Rotation rate as a fraction of the critical speed (eq. 3.15).
+
+        Args:
+            drum: The drum.
+            grain_size: Grain diameter in m.
+
+        Returns:
+            float: ``N / N_c``.
+        """
+        return self.rev_per_s / critical_speed(drum.diameter, grain_size)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Bulk properties of the granular material.
+
+    Args:
+        grain_size: Effective grain diameter ``d`` in m.
+        grain_density: Material density of a grain ``rho_m`` in kg/m^3.
+        solid_fraction: Solid volume fraction ``phi`` in the flowing layer, in
+            (0, 0.63).
+        interparticle_friction: Inter-particle friction ``mu_i`` (eq. 3.8).
+        basal_friction: Basal friction ``mu_b`` at the bottom of the flowing
+            layer (eq. 3.8); must exceed ``interparticle_friction``.
+        linear_concentration: Bagnold's linear concentration ``lambda``. ``None``
+            computes it with :func:`bagnold_linear_concentration`.
+        flowing_layer_depth: Depth ``x0`` of the flowing layer in m. ``None``
+            computes it with :func:`friction_law_flowing_layer_depth`, which
+            needs the drum (see :meth:`resolved_flowing_layer_depth`).
+        viscosity: Effective viscosity ``eta`` of the Newtonian free surface in
+            Pa s (eq. 3.7).
+    """
+
+    grain_size: float = 0.005
+    grain_density: float = 2500.0
+    solid_fraction: float = 0.6
+    interparticle_friction: float = 0.44
+    basal_friction: float = 0.72
+    linear_concentration: float | None = 5.5
+    flowing_layer_depth: float | None = 0.0483
+    viscosity: float = 5.0
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "grain_size", _check_positive("material.grain_size", self.grain_size))
+        set_(self, "grain_density", _check_positive("material.grain_density", self.grain_density))
+        set_(
+            self,
+            "solid_fraction",
+            _check_range(
+                "material.solid_fraction", self.solid_fraction, 0, RANDOM_CLOSE_PACKING,
+                closed_low=False, closed_high=False,
+            ),
+        )
+        set_(
+            self,
+            "interparticle_friction",
+            _check_range(
+                "material.interparticle_friction", self.interparticle_friction, 0, 10,
+                closed_low=True, closed_high=True,
+            ),
+        )
+        basal = _check_range(
+            "material.basal_friction", self.basal_friction, 0, 10,
+            closed_low=False, closed_high=True,
+        )
+        if basal <= self.interparticle_friction:
+            raise ParameterError(
+                "material.basal_friction", self.basal_friction,
+                f"a number greater than material.interparticle_friction = "
+                f"{self.interparticle_friction:g}",
+            )
+        set_(self, "basal_friction", basal)
+        if self.linear_concentration is not None:
+            set_(
+                self,
+                "linear_concentration",
+                _check_positive("material.linear_concentration", self.linear_concentration),
+            )
+        if self.flowing_layer_depth is not None:
+            set_(
+                self,
+                "flowing_layer_depth",
+                _check_positive("material.flowing_layer_depth", self.flowing_layer_depth),
+            )
+        set_(self, "viscosity", _check_positive("material.viscosity", self.viscosity))
+
+    @property
+    def bulk_density(self) -> float:
+        """float: Bulk density ``rho = phi rho_m`` in kg/m^3."""
+        return self.solid_fraction * self.grain_density
+
+    @property
+    def resolved_linear_concentration(self) -> float:
+        """float: The given linear concentration, or Bagnold's formula if ``None``."""
+        if self.linear_concentration is not None:
+            return self.linear_concentration
+        return bagnold_linear_concentration(self.solid_fraction)
+
+    def resolved_flowing_layer_depth(self, drum: Drum) -> float:
+        """The given flowing-layer depth, or the friction law (eq. 3.8) if ``None``.
+
+        Args:
+            drum: The drum, for its length and end-wall friction.
+
+        Returns:
+            float: The depth ``x0`` in m.
+        """
+        if self.flowing_layer_depth is not None:
+            return self.flowing_layer_depth
+        return friction_law_flowing_layer_depth(
+            drum.length, self.interparticle_friction, self.basal_friction,
+            drum.end_wall_friction,
+        )
+
+
+@dataclass(frozen=True)
+class Species:
+    """One kind of grain in a mixture.
+
+    Args:
+        name: A label, e.g. ``"glass"`` or ``"coarse"``.
+        friction: Its Coulomb friction coefficient ``mu`` (tan of its angle of
+            repose).
+        fraction: Its mean volume fraction ``<C>`` in the drum, in [0, 1].
+    """
+
+    name: str
+    friction: float
+    fraction: float
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ParameterError("species.name", self.name, "a non-empty string")
+        object.__setattr__(
+            self,
+            "friction",
+            _check_range(
+                f"species[{self.name}].friction", self.friction, 0, 10,
+                closed_low=False, closed_high=True,
+            ),
+        )
+        object.__setattr__(
+            self,
+            "fraction",
+            _check_range(
+                f"species[{self.name}].fraction", self.fraction, 0, 1,
+                closed_low=True, closed_high=True,
+            ),
+        )
+
+
+FRACTION_SUM_TOLERANCE = 1e-9
+"""Allowed deviation of the sum of species fractions from one."""
+
+
+@dataclass(frozen=True)
+class Mixture:
+    """A mixture of two or more species whose fractions sum to one.
+
+    Args:
+        species: The species, in any order.
+    """
+
+    species: tuple[Species, ...] = field()
+
+    def __init__(self, species: Iterable[Species]):
+        species = tuple(species)
+        if len(species) < 1:
+            raise ParameterError("species", len(species), "at least one species")
+        names = [s.name for s in species]
+        if len(set(names)) != len(names):
+            raise ParameterError("species.name", names, "distinct names")
+        total = sum(s.fraction for s in species)
+        if abs(total - 1) > FRACTION_SUM_TOLERANCE:
+            raise ParameterError(
+                "species.fraction", [s.fraction for s in species],
+                f"fractions summing to 1 (they sum to {total:.12g})",
+            )
+        object.__setattr__(self, "species", species)
+
+    @classmethod
+    def binary(
+        cls, low_friction: float, high_friction: float, high_fraction: float = 0.5
+    ) -> Mixture:
+        """A two-species mixture of a low- and a high-friction species.
+
+        Args:
+            low_friction: Friction ``mu_l`` of the low-friction species.
+            high_friction: Friction ``mu_h`` of the high-friction species.
+            high_fraction: Mean fraction ``<C_h>`` of the high-friction species.
+
+        Returns:
+            Mixture: Species named ``"low"`` and ``"high"``.
+        """
+        return cls(
+            [
+                Species("low", low_friction, 1 - high_fraction),
+                Species("high", high_friction, high_fraction),
+            ]
+        )
+
+    @property
+    def frictions(self) -> tuple[float, ...]:
+        """tuple of float: Friction coefficient of each species."""
+        return tuple(s.friction for s in self.species)
+
+    @property
+    def fractions(self) -> tuple[float, ...]:
+        """tuple of float: Mean fraction of each species."""
+        return tuple(s.fraction for s in self.species)
+
+    @property
+    def mean_friction(self) -> float:
+        """float: The concentration-weighted mean friction (eq. 3.14)."""
+        return mean_friction(self.fractions, self.frictions)
+
+
+def mean_friction(fractions: Iterable[float], frictions: Iterable[float]) -> float:
+    """Concentration-weighted mean friction of a mixture (eq. 3.14).
+
+    ``mu = sum_i <C_i> mu_i / sum_i <C_i>``.
+
+    Args:
+        fractions: Mean fraction ``<C_i>`` of each species.
+        frictions: Friction ``mu_i`` of each species.
+
+    Returns:
+        float: The mean friction.
+    """
+    fractions = [float(c) for c in fractions]
+    frictions = [float(m) for m in frictions]
+    if len(fractions) != len(frictions):
+        raise ParameterError(
+            "species.fraction", fractions, f"one fraction per friction ({len(frictions)})"
+        )
+    total = sum(fractions)
+    if total <= 0:
+        raise ParameterError("species.fraction", fractions, "fractions with a positive sum")
+    return sum(c * m for c, m in zip(fractions, frictions, strict=True)) / total

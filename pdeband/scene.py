@@ -1,0 +1,408 @@
+"""Scenes: everything a computation needs, in one TOML file or a named preset.
+
+A scene has the sections ``[scene]`` (name, description), ``[drum]``,
+``[operation]``, ``[material]``, ``[[species]]`` and ``[surface]``. Every key
+has a default and a unit (see :data:`SCHEMA` and ``docs/free-surface.md``);
+unknown keys and wrong types raise :class:`~pdeband.errors.ParameterError`
+naming the key (and the file line where it can be found). Presets are the TOML
+files shipped in ``pdeband/scenes/``.
+
+Overrides use the command line's ``--set section.key=value`` syntax; the value
+is read as a TOML value (``0.5``, ``"bagnold"``, ``true``), or as a string if
+it is not one. Species are addressed by index or name: ``species.0.friction``
+or ``species.high.fraction``.
+
+.. autosummary::
+   :nosignatures:
+
+   Scene
+   SurfaceSettings
+   load_scene
+   list_presets
+   apply_override
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .errors import ParameterError, PdebandError
+from .parameters import Drum, Material, Mixture, Operation, Species
+from .surface import ROTATION_READINGS, SURFACE_MODELS, FreeSurfaceModel, make_surface_model
+
+DEFAULT_SCENE = "thesis-base"
+"""str: The preset used when a command is given no scene."""
+
+_NUMBER = (int, float)
+
+SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], Any, str, str]]] = {
+    "scene": {
+        "name": ((str,), "unnamed", "", "short name of the scene"),
+        "description": ((str,), "", "", "what the scene is for"),
+    },
+    "drum": {
+        "radius": (_NUMBER, 0.15, "m", "inner drum radius R"),
+        "length": (_NUMBER, 0.285, "m", "inner drum length W"),
+        "end_wall_friction": (_NUMBER, 0.63, "", "end-wall friction mu_w"),
+    },
+    "operation": {
+        "rpm": (_NUMBER, None, "rev/min", "rotation rate in rpm"),
+        "rotation_rate": (_NUMBER, None, "rad/s", "rotation rate omega"),
+        "fraction_of_critical": (_NUMBER, None, "", "rotation rate over critical speed"),
+        "fill": (_NUMBER, 0.4137, "", "dilated filling fraction alpha_d"),
+    },
+    "material": {
+        "grain_size": (_NUMBER, 0.005, "m", "grain diameter d"),
+        "grain_density": (_NUMBER, 2500.0, "kg/m^3", "grain material density rho_m"),
+        "solid_fraction": (_NUMBER, 0.6, "", "solid volume fraction phi"),
+        "interparticle_friction": (_NUMBER, 0.44, "", "inter-particle friction mu_i"),
+        "basal_friction": (_NUMBER, 0.72, "", "basal friction mu_b"),
+        "linear_concentration": (
+            _NUMBER + (str,), 5.5, "", 'Bagnold linear concentration lambda, or "formula"',
+        ),
+        "flowing_layer_depth": (
+            _NUMBER + (str,), 0.0483, "m", 'flowing-layer depth x0, or "friction-law"',
+        ),
+        "viscosity": (_NUMBER, 5.0, "Pa s", "Newtonian layer viscosity eta"),
+    },
+    "species": {
+        "name": ((str,), None, "", "species label"),
+        "friction": (_NUMBER, None, "", "friction coefficient mu_i"),
+        "fraction": (_NUMBER, None, "", "mean volume fraction <C_i>"),
+    },
+    "surface": {
+        "model": ((str,), "bagnold", "", "free-surface model: bagnold or newton"),
+        "reading": ((str,), "as-printed", "", "how omega enters K: as-printed, omega-rev-per-s"),
+        "rtol": (_NUMBER, 1e-10, "", "free-surface solver tolerance"),
+    },
+}
+"""dict: For each section and key: allowed types, default, unit and meaning."""
+
+DEFAULT_SPECIES = [
+    {"name": "low", "friction": 0.51, "fraction": 0.5},
+    {"name": "high", "friction": 0.61, "fraction": 0.5},
+]
+
+
+@dataclass(frozen=True)
+class SurfaceSettings:
+    """How the free surface of a scene is modelled.
+
+    Args:
+        model: ``"bagnold"`` or ``"newton"``.
+        reading: How omega enters ``K`` (see ``pdeband.surface.ROTATION_READINGS``).
+        rtol: Tolerance of the free-surface solver.
+    """
+
+    model: str = "bagnold"
+    reading: str = "as-printed"
+    rtol: float = 1e-10
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene.
+
+    Attributes:
+        name: Short name.
+        description: What the scene is for.
+        drum: The drum.
+        operation: Rotation rate and fill.
+        material: The bulk material.
+        mixture: The species.
+        surface: Free-surface settings.
+        data: The scene as a nested dict (every key filled in), for round trips.
+        source: Where the scene came from (preset name or file path).
+    """
+
+    name: str
+    description: str
+    drum: Drum
+    operation: Operation
+    material: Material
+    mixture: Mixture
+    surface: SurfaceSettings
+    data: dict
+    source: str = ""
+
+    def surface_model(self) -> FreeSurfaceModel:
+        """The scene's free-surface model.
+
+        Returns:
+            FreeSurfaceModel: Bagnold or Newton model built from the scene.
+        """
+        return make_surface_model(
+            self.surface.model, self.drum, self.operation, self.material, self.surface.reading
+        )
+
+    def to_toml(self) -> str:
+        """The scene as TOML text that :func:`load_scene` reads back.
+
+        Returns:
+            str: TOML text.
+        """
+        return dumps_toml(self.data)
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def dumps_toml(data: dict) -> str:
+    """Write a scene dict (tables of scalars and the species array) as TOML.
+
+    Args:
+        data: The nested scene dict.
+
+    Returns:
+        str: TOML text.
+    """
+    lines: list[str] = []
+    for section, content in data.items():
+        if isinstance(content, list):
+            for item in content:
+                lines.append(f"[[{section}]]")
+                lines.extend(f"{k} = {_format_value(v)}" for k, v in item.items())
+                lines.append("")
+        else:
+            lines.append(f"[{section}]")
+            lines.extend(
+                f"{k} = {_format_value(v)}" for k, v in content.items() if v is not None
+            )
+            lines.append("")
+    return "\n".join(lines)
+
+
+def list_presets() -> dict[str, str]:
+    """The shipped presets and their descriptions.
+
+    Returns:
+        dict: Preset name -> description.
+    """
+    presets = {}
+    for entry in sorted(resources.files("pdeband").joinpath("scenes").iterdir(), key=str):
+        if entry.name.endswith(".toml"):
+            data = tomllib.loads(entry.read_text())
+            presets[entry.name[:-5]] = data.get("scene", {}).get("description", "")
+    return presets
+
+
+def _read_source(source: str | Path) -> tuple[str, str]:
+    """Text of a preset or a file, and a label for messages."""
+    text_source = str(source)
+    preset = resources.files("pdeband").joinpath("scenes", f"{text_source}.toml")
+    if not text_source.endswith(".toml") and preset.is_file():
+        return preset.read_text(), text_source
+    path = Path(source)
+    if path.is_file():
+        return path.read_text(), str(path)
+    raise ParameterError(
+        "scene", text_source,
+        f"a TOML file or a preset name ({', '.join(list_presets())})",
+    )
+
+
+def _line_of(text: str, key: str) -> int | None:
+    """Line number (1-based) of the first ``key =`` in TOML text, if any."""
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    for number, line in enumerate(text.splitlines(), start=1):
+        if pattern.match(line):
+            return number
+    return None
+
+
+def _parse_value(text: str) -> Any:
+    """A TOML value from the command line; a bare word is a string."""
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_override(data: dict, assignment: str) -> None:
+    """Apply one ``section.key=value`` override to a raw scene dict in place.
+
+    Args:
+        data: The raw scene dict (as read from TOML).
+        assignment: ``section.key=value`` or ``species.N.key=value`` with N an
+            index or a species name.
+    """
+    if "=" not in assignment:
+        raise ParameterError("--set", assignment, "an assignment section.key=value")
+    path, _, value_text = assignment.partition("=")
+    parts = path.strip().split(".")
+    value = _parse_value(value_text.strip())
+    if parts[0] == "species":
+        if len(parts) != 3:
+            raise ParameterError("--set", assignment, "species.<index or name>.<key>=value")
+        species = data.setdefault("species", copy.deepcopy(DEFAULT_SPECIES))
+        selector = parts[1]
+        matches = [
+            i for i, s in enumerate(species) if str(i) == selector or s.get("name") == selector
+        ]
+        if not matches:
+            raise ParameterError(
+                "--set", assignment,
+                f"a species index in 0..{len(species) - 1} or one of the names "
+                f"{[s.get('name') for s in species]}",
+            )
+        species[matches[0]][parts[2]] = value
+        return
+    if len(parts) != 2:
+        raise ParameterError("--set", assignment, "section.key=value")
+    section, key = parts
+    data.setdefault(section, {})[key] = value
+
+
+def _check_type(where: str, value: Any, types: tuple[type, ...], unit: str, line: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, types):
+        names = " or ".join("number" if t in _NUMBER else t.__name__ for t in types)
+        unit_text = f" in {unit}" if unit else ""
+        raise ParameterError(where, value, f"a {names}{unit_text}{line}")
+
+
+def _validated_sections(data: dict, text: str, label: str) -> dict:
+    """Check every key and type; return the full scene dict with defaults."""
+
+    def line_hint(key: str) -> str:
+        number = _line_of(text, key) if text else None
+        return f" ({label}, line {number})" if number else ""
+
+    full: dict[str, Any] = {}
+    for section in data:
+        if section not in SCHEMA:
+            allowed = f"one of the sections {', '.join(SCHEMA)}{line_hint(section)}"
+            raise ParameterError(f"[{section}]", section, allowed)
+    for section, keys in SCHEMA.items():
+        if section == "species":
+            continue
+        given = data.get(section, {})
+        if not isinstance(given, dict):
+            raise ParameterError(section, given, "a table of keys")
+        for key, value in given.items():
+            if key not in keys:
+                raise ParameterError(
+                    f"{section}.{key}", value,
+                    f"one of the keys {', '.join(keys)}{line_hint(key)}",
+                )
+            _check_type(f"{section}.{key}", value, keys[key][0], keys[key][2], line_hint(key))
+        full[section] = {key: given.get(key, spec[1]) for key, spec in keys.items()}
+    species = data.get("species", copy.deepcopy(DEFAULT_SPECIES))
+    if not isinstance(species, list) or len(species) < 1:
+        raise ParameterError("species", species, "an array of tables [[species]]")
+    checked = []
+    for index, item in enumerate(species):
+        for key, value in item.items():
+            if key not in SCHEMA["species"]:
+                raise ParameterError(
+                    f"species[{index}].{key}", value,
+                    f"one of the keys {', '.join(SCHEMA['species'])}{line_hint(key)}",
+                )
+            spec = SCHEMA["species"][key]
+            _check_type(f"species[{index}].{key}", value, spec[0], spec[2], line_hint(key))
+        for key in SCHEMA["species"]:
+            if key not in item:
+                raise ParameterError(f"species[{index}].{key}", None, "a value (required)")
+        checked.append(dict(item))
+    full["species"] = checked
+    return full
+
+
+def _operation_from(section: dict, drum: Drum, material: Material) -> Operation:
+    given = [k for k in ("rpm", "rotation_rate", "fraction_of_critical") if section[k] is not None]
+    if len(given) != 1:
+        raise ParameterError(
+            "operation", given or "(none)",
+            "exactly one of operation.rpm, operation.rotation_rate, "
+            "operation.fraction_of_critical",
+        )
+    fill = section["fill"]
+    if given[0] == "rpm":
+        return Operation.from_rpm(section["rpm"], fill=fill)
+    if given[0] == "rotation_rate":
+        return Operation(section["rotation_rate"], fill=fill)
+    return Operation.from_fraction_of_critical(
+        section["fraction_of_critical"], drum, material.grain_size, fill=fill
+    )
+
+
+def _material_from(section: dict) -> Material:
+    values = dict(section)
+    for key, word in (("linear_concentration", "formula"), ("flowing_layer_depth", "friction-law")):
+        if isinstance(values[key], str):
+            if values[key] != word:
+                raise ParameterError(f"material.{key}", values[key], f'a number or "{word}"')
+            values[key] = None
+    return Material(**values)
+
+
+def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
+    """Validate a raw scene dict and build the scene.
+
+    Args:
+        data: Raw scene dict, as read from TOML.
+        text: The TOML text, for line numbers in messages.
+        source: Label of where the scene came from.
+
+    Returns:
+        Scene: The validated scene.
+    """
+    full = _validated_sections(data, text, source or "scene")
+    drum = Drum(**full["drum"])
+    material = _material_from(full["material"])
+    operation = _operation_from(full["operation"], drum, material)
+    mixture = Mixture(Species(**item) for item in full["species"])
+    surface = SurfaceSettings(**full["surface"])
+    if surface.model not in SURFACE_MODELS:
+        raise ParameterError("surface.model", surface.model, f"one of {', '.join(SURFACE_MODELS)}")
+    if surface.reading not in ROTATION_READINGS:
+        raise ParameterError(
+            "surface.reading", surface.reading, f"one of {', '.join(ROTATION_READINGS)}"
+        )
+    if not 1e-14 <= surface.rtol <= 1e-2:
+        raise ParameterError("surface.rtol", surface.rtol, "a number in [1e-14, 1e-2]")
+    return Scene(
+        name=full["scene"]["name"],
+        description=full["scene"]["description"],
+        drum=drum,
+        operation=operation,
+        material=material,
+        mixture=mixture,
+        surface=surface,
+        data=full,
+        source=source,
+    )
+
+
+def load_scene(source: str | Path | None = None, overrides: Sequence[str] = ()) -> Scene:
+    """Load a scene from a preset name or a TOML file, with overrides.
+
+    Args:
+        source: Preset name (see :func:`list_presets`) or path of a TOML file;
+            ``None`` loads :data:`DEFAULT_SCENE`.
+        overrides: ``section.key=value`` assignments applied after loading.
+
+    Returns:
+        Scene: The validated scene.
+    """
+    text, label = _read_source(DEFAULT_SCENE if source is None else source)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise PdebandError(f"{label} is not valid TOML: {err}") from None
+    for assignment in overrides:
+        apply_override(data, assignment)
+    return scene_from_dict(data, text=text, source=label)

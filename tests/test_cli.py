@@ -1,0 +1,117 @@
+"""Tests of the scene loader and the ``pdeband`` command."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+from pdeband.cli import main
+from pdeband.errors import ParameterError
+from pdeband.scene import list_presets, load_scene
+
+
+def test_presets_load_and_solve():
+    presets = list_presets()
+    assert {"thesis-base", "thesis-base-as-printed", "thesis-base-newton"} <= set(presets)
+    scene = load_scene()
+    assert scene.name == "thesis-base"
+    assert scene.mixture.mean_friction == pytest.approx(0.56, rel=1e-15)
+    assert scene.surface.reading == "omega-rev-per-s"
+    assert scene.surface_model().K == pytest.approx(1.787, abs=1e-3)
+
+
+def test_scene_round_trip(tmp_path):
+    scene = load_scene("thesis-base", ["operation.rpm=40", "species.high.friction=0.65"])
+    path = tmp_path / "scene.toml"
+    path.write_text(scene.to_toml())
+    again = load_scene(path)
+    assert again.data == scene.data
+    assert again.operation == scene.operation
+    assert again.mixture == scene.mixture
+    assert again.material == scene.material
+
+
+def test_overrides_change_the_scene():
+    overrides = ["operation.rpm=27", 'surface.model="newton"', "surface.reading=as-printed"]
+    scene = load_scene(None, overrides)
+    assert scene.operation.rpm == pytest.approx(27)
+    assert scene.surface.model == "newton"
+    assert scene.surface.reading == "as-printed"
+    formula = load_scene(None, ["material.linear_concentration=formula"])
+    assert formula.material.linear_concentration is None
+
+
+BAD_SCENES = [
+    ("drum.foo", ["drum.foo=1"]),
+    ("drum.radius", ["drum.radius=-0.1"]),
+    ("drum.radius", ['drum.radius="wide"']),
+    ("operation.fill", ["operation.fill=1.5"]),
+    ("operation", ["operation.rotation_rate=5.0"]),
+    ("species.fraction", ["species.high.fraction=0.7"]),
+    ("--set", ["species.medium.friction=0.5"]),
+    ("--set", ["operation.rpm"]),
+    ("surface.model", ['surface.model="plastic"']),
+    ("surface.reading", ['surface.reading="rpm"']),
+    ("material.flowing_layer_depth", ['material.flowing_layer_depth="deep"']),
+    ("[numerix]", ["numerix.cells=10"]),
+]
+
+
+@pytest.mark.parametrize(("parameter", "overrides"), BAD_SCENES)
+def test_bad_scenes_raise_naming_the_key(parameter, overrides):
+    with pytest.raises(ParameterError) as info:
+        load_scene(None, overrides)
+    assert info.value.parameter == parameter
+
+
+def test_unknown_key_in_file_names_the_line(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('[drum]\nradius = 0.15\nlenght = 0.3\n')
+    with pytest.raises(ParameterError, match=r"drum.lenght.*line 3"):
+        load_scene(path)
+
+
+def test_surface_json_keys(capsys):
+    assert main(["surface", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    for key in (
+        "toe", "shoulder", "inflection", "max_slope", "max_slope_at", "dilated_fill",
+        "K", "K_critical", "model", "reading",
+    ):
+        assert key in result
+    assert result["model"] == "bagnold"
+    assert result["reading"] == "omega-rev-per-s"
+    assert result["K"] == pytest.approx(1.787, abs=1e-3)
+    assert result["K_critical"] == pytest.approx(0.979, abs=2e-3)
+    assert result["dilated_fill"] == pytest.approx(0.4137, abs=1e-6)
+    assert len(result["toe"]) == 2 and result["toe"][0] < 0 < result["shoulder"][0]
+
+
+def test_surface_plot_is_written(tmp_path, capsys):
+    out = tmp_path / "surface.png"
+    assert main(["surface", "thesis-base-newton", "--plot", str(out)]) == 0
+    assert "newton" in capsys.readouterr().out
+    image = matplotlib.image.imread(out)
+    assert np.mean(image[..., :3] < 0.9) > 0.01
+
+
+def test_errors_exit_2_with_one_line():
+    """The as-printed base case is infeasible: status 2, one line, no traceback."""
+    result = subprocess.run(
+        [sys.executable, "-m", "pdeband.cli", "surface", "thesis-base-as-printed"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "K = 0.2844" in lines[0] and "Traceback" not in result.stderr
+
+
+def test_scenes_lists_presets(capsys):
+    assert main(["scenes"]) == 0
+    assert "thesis-base" in capsys.readouterr().out

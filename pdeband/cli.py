@@ -5,6 +5,8 @@ Subcommands:
 * ``pdeband surface [SCENE] [--set section.key=value ...] [--json] [--plot FILE]``:
   solve the free surface of a scene (default: the thesis base case) and print
   its landmarks.
+* ``pdeband coefficient [SCENE] [--set ...] [--json]``: the segregation
+  coefficient D of the scene's species from its free surface (appendix A).
 * ``pdeband scenes``: list the shipped presets.
 
 Errors caused by input exit with status 2 and one line on stderr.
@@ -81,6 +83,108 @@ def _surface(args: argparse.Namespace) -> int:
     return 0
 
 
+def coefficient_summary(scene) -> dict:
+    """The coefficients of a scene as a JSON-ready dict (``pdeband coefficient``).
+
+    Args:
+        scene: A loaded :class:`~pdeband.scene.Scene`.
+
+    Returns:
+        dict: D, D_of_C, K_segregation, model, order, reading and details.
+    """
+    from .coefficient import mixture_segregation_strength
+
+    coefficient = scene.segregation_coefficient()
+    a, b = scene.coefficient_pair()
+    c0 = scene.coefficient_concentration
+    D = coefficient.coefficient(c0)
+    settings = scene.coefficient
+    result = {
+        "scene": scene.name,
+        "model": coefficient.model.name,
+        "order": settings.order,
+        "reading": {
+            "surface": scene.surface.reading,
+            "flux": settings.flux_reading,
+            "direction": settings.direction,
+            "sensitivity": settings.sensitivity,
+        },
+        "species": {"a": a.name, "b": b.name, "friction_a": a.friction, "friction_b": b.friction},
+        "concentration": c0,
+        "D": D,
+        "segregates": D < 0,
+        "D_of_C": {str(c): coefficient.coefficient(c) for c in (0.1, 0.5, 0.9)},
+        "K_segregation": mixture_segregation_strength(
+            coefficient.model, scene.mixture, settings
+        ),
+        "flux_scale": coefficient.flux_scale,
+        "quadrature": {
+            "nodes_per_piece": settings.quadrature_nodes,
+            "sensitivity_steps": settings.sensitivity_steps,
+            "surface_rtol": settings.rtol,
+        },
+    }
+    if settings.order == 2:
+        scale = coefficient.gradient_scale(c0)
+        result["gradient_scale"] = scale
+        result["D_of_gradient"] = {
+            f"{ratio * scale:.6g}": coefficient.coefficient(c0, ratio * scale)
+            for ratio in (0.1, 0.3, 1.0, 3.0)
+        }
+    if scene.composition_dependence:
+        table = coefficient.composition_table()
+        result["composition_table"] = {"nodes": len(table.nodes), "error": table.error}
+    return result
+
+
+def _coefficient(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene, args.overrides)
+    result = coefficient_summary(scene)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    species = result["species"]
+    meaning = (
+        "negative: the mixture segregates (backward diffusion; ill-posed as the thesis "
+        "solves it, see docs/models.md)"
+        if result["D"] < 0
+        else "positive or zero: the mixture stays mixed"
+    )
+    reading = result["reading"]
+    lines = [
+        f"scene          {scene.name}: {scene.description}",
+        f"model          {result['model']}, order {result['order']}",
+        f"readings       surface '{reading['surface']}', flux '{reading['flux']}', "
+        f"direction '{reading['direction']}', sensitivity '{reading['sensitivity']}'",
+        f"species        C = concentration of {species['a']} (mu {species['friction_a']:g}) "
+        f"against {species['b']} (mu {species['friction_b']:g}); C0 = "
+        f"{result['concentration']:.4g}",
+        f"flux scale     {result['flux_scale']:.4g} m^2/s",
+        f"D              {result['D']:.4e} m^2/s   ({meaning})",
+        "D(C)           "
+        + ",  ".join(f"C = {c}: {d:.4e}" for c, d in result["D_of_C"].items()),
+        f"K              {result['K_segregation']:.4e} m^2/s (mean-friction form; for two "
+        f"species D = -K (mu_a - mu_b)^2)",
+    ]
+    if "D_of_gradient" in result:
+        lines.append(
+            "D(g)           "
+            + ",  ".join(f"g = {g}/m: {d:.3e}" for g, d in result["D_of_gradient"].items())
+        )
+    if "composition_table" in result:
+        table = result["composition_table"]
+        lines.append(
+            f"D(C) table     {table['nodes']} nodes, midpoint error {table['error']:.1e}"
+        )
+    quad = result["quadrature"]
+    lines.append(
+        f"quadrature     {quad['nodes_per_piece']} Gauss nodes per smooth piece, "
+        f"{quad['sensitivity_steps']} RK4 steps, surface rtol {quad['surface_rtol']:g}"
+    )
+    print("\n".join(lines))
+    return 0
+
+
 def _scenes(args: argparse.Namespace) -> int:
     presets = list_presets()
     if args.json:
@@ -113,6 +217,16 @@ def build_parser() -> argparse.ArgumentParser:
     surface.add_argument("--json", action="store_true", help="print one JSON object")
     surface.add_argument("--plot", metavar="FILE", help="draw the profile into FILE (PNG, PDF)")
     surface.set_defaults(handler=_surface)
+
+    coefficient = sub.add_parser(
+        "coefficient", help="segregation coefficient D from the free surface",
+        description="Compute the segregation coefficient D of the scene's species from its "
+        "free surface (thesis appendix A), with the readings of the scene's [coefficient] "
+        "section.",
+    )
+    _add_scene_arguments(coefficient)
+    coefficient.add_argument("--json", action="store_true", help="print one JSON object")
+    coefficient.set_defaults(handler=_coefficient)
 
     scenes = sub.add_parser("scenes", help="list the shipped preset scenes")
     scenes.add_argument("--json", action="store_true", help="print one JSON object")

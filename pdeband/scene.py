@@ -33,6 +33,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .coefficient import CoefficientSettings, SegregationCoefficient
 from .errors import ParameterError, PdebandError
 from .parameters import Drum, Material, Mixture, Operation, Species
 from .surface import ROTATION_READINGS, SURFACE_MODELS, FreeSurfaceModel, make_surface_model
@@ -82,6 +83,20 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], Any, str, str]]] = {
         "reading": ((str,), "as-printed", "", "how omega enters K: as-printed, omega-rev-per-s"),
         "rtol": (_NUMBER, 1e-10, "", "free-surface solver tolerance"),
     },
+    "coefficient": {
+        "order": ((int,), 1, "", "1 (eqs. A.23, A.31) or 2 (A.37, A.38)"),
+        "flux_reading": ((str,), "clipped", "", "clipped, both-flow or unclipped (Newton)"),
+        "direction": ((str,), "as-printed", "", "as-printed or downhill"),
+        "sensitivity": ((str,), "ode", "", "ode, finite-difference or axial-profile"),
+        "composition_dependence": ((bool,), False, "", "tabulate D(C) instead of one D"),
+        "finite_difference_step": (_NUMBER, None, "", "friction step of finite differences"),
+        "axial_height_difference": (_NUMBER, None, "m", "end minus middle surface height"),
+        "axial_concentration_difference": (_NUMBER, 1.0, "", "end minus middle concentration"),
+        "quadrature_nodes": ((int,), 24, "", "Gauss nodes per smooth piece"),
+        "sensitivity_steps": ((int,), 1000, "", "RK4 steps of the sensitivity ODE"),
+        "table_points": ((int,), 17, "", "initial nodes of D(C) and D(g) tables"),
+        "table_tolerance": (_NUMBER, 5e-4, "", "relative error of the tables"),
+    },
 }
 """dict: For each section and key: allowed types, default, unit and meaning."""
 
@@ -118,6 +133,8 @@ class Scene:
         material: The bulk material.
         mixture: The species.
         surface: Free-surface settings.
+        coefficient: Settings of the segregation coefficient.
+        composition_dependence: Whether the scene asks for ``D(C)``.
         data: The scene as a nested dict (every key filled in), for round trips.
         source: Where the scene came from (preset name or file path).
     """
@@ -129,6 +146,8 @@ class Scene:
     material: Material
     mixture: Mixture
     surface: SurfaceSettings
+    coefficient: CoefficientSettings
+    composition_dependence: bool
     data: dict
     source: str = ""
 
@@ -141,6 +160,39 @@ class Scene:
         return make_surface_model(
             self.surface.model, self.drum, self.operation, self.material, self.surface.reading
         )
+
+    def coefficient_pair(self) -> tuple[Species, Species]:
+        """The two species whose coefficient ``D`` the scene reports.
+
+        Both species of a binary mixture; for more species, those of lowest
+        and highest friction. Either way in the scene's order, so that ``C`` is
+        the concentration of the first.
+
+        Returns:
+            tuple: Species ``a`` and ``b``.
+        """
+        species = self.mixture.species
+        low = min(species, key=lambda s: s.friction)
+        high = max(species, key=lambda s: s.friction)
+        return (low, high) if species.index(low) < species.index(high) else (high, low)
+
+    @property
+    def coefficient_concentration(self) -> float:
+        """float: The pair's ``C`` whose slice has the mixture's mean friction."""
+        a, b = self.coefficient_pair()
+        if a.friction == b.friction:
+            return a.fraction
+        return (self.mixture.mean_friction - b.friction) / (a.friction - b.friction)
+
+    def segregation_coefficient(self) -> SegregationCoefficient:
+        """The two-species coefficient of :meth:`coefficient_pair`.
+
+        Returns:
+            SegregationCoefficient: Built on the scene's free-surface model.
+        """
+        a, b = self.coefficient_pair()
+        frictions = (a.friction, b.friction)
+        return SegregationCoefficient(self.surface_model(), frictions, self.coefficient)
 
     def to_toml(self) -> str:
         """The scene as TOML text that :func:`load_scene` reads back.
@@ -268,8 +320,11 @@ def apply_override(data: dict, assignment: str) -> None:
 
 
 def _check_type(where: str, value: Any, types: tuple[type, ...], unit: str, line: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, types):
-        names = " or ".join("number" if t in _NUMBER else t.__name__ for t in types)
+    if isinstance(value, bool) != (bool in types) or not isinstance(value, types):
+        names = " or ".join(
+            {"int": "integer", "float": "number", "str": "string", "bool": "boolean"}[t.__name__]
+            for t in types
+        )
         unit_text = f" in {unit}" if unit else ""
         raise ParameterError(where, value, f"a {names}{unit_text}{line}")
 
@@ -366,6 +421,9 @@ def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
     operation = _operation_from(full["operation"], drum, material)
     mixture = Mixture(Species(**item) for item in full["species"])
     surface = SurfaceSettings(**full["surface"])
+    coefficient_keys = dict(full["coefficient"])
+    composition_dependence = coefficient_keys.pop("composition_dependence")
+    coefficient = CoefficientSettings(rtol=surface.rtol, **coefficient_keys)
     if surface.model not in SURFACE_MODELS:
         raise ParameterError("surface.model", surface.model, f"one of {', '.join(SURFACE_MODELS)}")
     if surface.reading not in ROTATION_READINGS:
@@ -382,6 +440,8 @@ def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
         material=material,
         mixture=mixture,
         surface=surface,
+        coefficient=coefficient,
+        composition_dependence=composition_dependence,
         data=full,
         source=source,
     )

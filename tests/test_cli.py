@@ -115,3 +115,27 @@ def test_errors_exit_2_with_one_line():
 def test_scenes_lists_presets(capsys):
     assert main(["scenes"]) == 0
     assert "thesis-base" in capsys.readouterr().out
+
+
+def test_coefficient_json_keys(capsys):
+    assert main(["coefficient", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    for key in ("D", "D_of_C", "K_segregation", "model", "order", "reading"):
+        assert key in result
+    assert result["D"] == pytest.approx(-2.106e-7, rel=1e-3)
+    assert set(result["D_of_C"]) == {"0.1", "0.5", "0.9"}
+    assert result["D_of_C"]["0.5"] == pytest.approx(result["D"], rel=1e-12)
+    assert result["K_segregation"] * 0.1**2 == pytest.approx(-result["D"], rel=1e-12)
+    assert result["model"] == "bagnold" and result["order"] == 1
+    assert result["reading"]["flux"] == "clipped"
+
+
+def test_coefficient_second_order_text(capsys):
+    assert main(["coefficient", "--set", "coefficient.order=2"]) == 0
+    out = capsys.readouterr().out
+    assert "segregates" in out and "D(g)" in out
+
+
+def test_coefficient_bad_reading_exits_2(capsys):
+    assert main(["coefficient", "--set", "coefficient.flux_reading=sqrt"]) == 2
+    assert "coefficient.flux_reading" in capsys.readouterr().err

@@ -7,6 +7,9 @@ Subcommands:
   its landmarks.
 * ``pdeband coefficient [SCENE] [--set ...] [--json]``: the segregation
   coefficient D of the scene's species from its free surface (appendix A).
+* ``pdeband predict [SCENE] [--set ...] [--json]``: whether the scene's uniform
+  mixture segregates, the band width, number and onset from linear stability
+  (default scene: the demo).
 * ``pdeband scenes``: list the shipped presets.
 
 Errors caused by input exit with status 2 and one line on stderr.
@@ -20,14 +23,16 @@ import sys
 from collections.abc import Sequence
 
 from .errors import PdebandError
-from .scene import DEFAULT_SCENE, list_presets, load_scene
+from .scene import DEFAULT_SCENE, RUN_DEFAULT_SCENE, list_presets, load_scene
 from .surface import ROTATION_READINGS
 
 
-def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
+def _add_scene_arguments(
+    parser: argparse.ArgumentParser, default_scene: str = DEFAULT_SCENE
+) -> None:
     parser.add_argument(
         "scene", nargs="?", default=None,
-        help=f"preset name or TOML file (default: {DEFAULT_SCENE})",
+        help=f"preset name or TOML file (default: {default_scene})",
     )
     parser.add_argument(
         "--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
@@ -185,6 +190,79 @@ def _coefficient(args: argparse.Namespace) -> int:
     return 0
 
 
+def _format(value, spec: str, unit: str = "") -> str:
+    """``value`` formatted with ``spec`` and its unit, or a dash for ``None``."""
+    if value is None:
+        return "-"
+    return f"{value:{spec}}" + (f" {unit}" if unit else "")
+
+
+def _predict_verdict(result: dict) -> str:
+    """The one-line verdict of ``pdeband predict``."""
+    if result["grid_dependent"]:
+        if result["segregates"]:
+            return (
+                f"segregates, but the {result['variant']} model is ill-posed: the fastest "
+                "mode is the grid scale (no band width or onset; use variant = regularized)"
+            )
+        return "stays mixed"
+    if not result["segregates"]:
+        return "stays mixed: self-diffusion outweighs segregation"
+    if not result["fits_drum"]:
+        return (
+            f"stays mixed in this drum: only wavelengths above "
+            f"{result['cutoff_wavelength_m']:.3g} m grow, longer than twice the drum length"
+        )
+    return (
+        f"segregates: bands of width {result['band_width_m'] * 100:.3g} cm "
+        f"(about {result['expected_bands']:.3g} in the {result['drum_length_m']:g} m drum) "
+        f"expected after {result['onset_time_s']:.3g} s = "
+        f"{result['onset_rotations']:.3g} rotations"
+    )
+
+
+def _predict(args: argparse.Namespace) -> int:
+    from .predict import predict
+
+    scene = load_scene(args.scene or RUN_DEFAULT_SCENE, args.overrides)
+    result = predict(scene)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    width = result["fastest_wavelength_m"]
+    cutoff = result["cutoff_wavelength_m"]
+    lines = [
+        f"scene                 {scene.name}: {scene.description}",
+        f"variant               {result['variant']}"
+        + ("   (grid-dependent: no short-wave cut-off)" if result["grid_dependent"] else ""),
+        f"species               {', '.join(result['species'])}; C0 = "
+        f"{result['mean_concentration']:.4g}, friction contrast dmu = "
+        f"{result['friction_contrast']:.4g}, variance V = {result['friction_variance']:.4g}",
+        f"segregation strength  K = {result['segregation_strength']:.4e} m^2/s",
+        f"self-diffusivity      D_F = {_format(result['self_diffusivity'], '.4e', 'm^2/s')}",
+        f"stiffness             kappa = {_format(result['stiffness'], '.4e', 'm^4/s')}"
+        f"   (interface length l = {_format(result['interface_length_m'], '.4g', 'm')})",
+        f"antidiffusivity       {'K V' if result['grid_dependent'] else 'K V - D_F'} = "
+        f"{result['antidiffusivity']:.4e} m^2/s (coefficient of k^2 in the growth rate)",
+        f"fastest wavelength    {_format(width, '.4g', 'm')}   (band width "
+        f"{_format(result['band_width_m'], '.4g', 'm')}; shortest growing wavelength "
+        f"{_format(cutoff, '.4g', 'm')})",
+        f"expected bands        {_format(result['expected_bands'], '.3g')} in a drum of "
+        f"{result['drum_length_m']:g} m",
+        f"growth rate           {_format(result['growth_rate_per_s'], '.4e', '1/s')}   "
+        f"(e-folding time {_format(result['e_folding_time_s'], '.4g', 's')})",
+        f"onset                 {_format(result['onset_time_s'], '.4g', 's')} = "
+        f"{_format(result['onset_rotations'], '.4g', 'rotations')}   (rotation period "
+        f"{result['rotation_period_s']:.4g} s, growth by {result['amplitude_ratio']:g})",
+        f"band purity           {_format(result['band_purity'], '.4f')} (majority fraction "
+        "in developed bands)",
+        f"note                  {result['note']}",
+        f"verdict               {_predict_verdict(result)}",
+    ]
+    print("\n".join(lines))
+    return 0
+
+
 def _scenes(args: argparse.Namespace) -> int:
     presets = list_presets()
     if args.json:
@@ -227,6 +305,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scene_arguments(coefficient)
     coefficient.add_argument("--json", action="store_true", help="print one JSON object")
     coefficient.set_defaults(handler=_coefficient)
+
+    predict = sub.add_parser(
+        "predict", help="predict the bands from linear stability",
+        description="Predict from the linear stability of the uniform mixture whether the "
+        "scene segregates, the band width, the number of bands and their onset, with the "
+        "model of the scene's [model] section.",
+    )
+    _add_scene_arguments(predict, RUN_DEFAULT_SCENE)
+    predict.add_argument("--json", action="store_true", help="print one JSON object")
+    predict.set_defaults(handler=_predict)
 
     scenes = sub.add_parser("scenes", help="list the shipped preset scenes")
     scenes.add_argument("--json", action="store_true", help="print one JSON object")

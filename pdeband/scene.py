@@ -25,6 +25,7 @@ or ``species.high.fraction``.
 from __future__ import annotations
 
 import copy
+import math
 import re
 import tomllib
 from collections.abc import Sequence
@@ -40,6 +41,9 @@ from .surface import ROTATION_READINGS, SURFACE_MODELS, FreeSurfaceModel, make_s
 
 DEFAULT_SCENE = "thesis-base"
 """str: The preset used when a command is given no scene."""
+
+RUN_DEFAULT_SCENE = "demo"
+"""str: The preset that ``pdeband run`` and ``pdeband predict`` use when given no scene."""
 
 _NUMBER = (int, float)
 
@@ -83,6 +87,16 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], Any, str, str]]] = {
         "reading": ((str,), "as-printed", "", "how omega enters K: as-printed, omega-rev-per-s"),
         "rtol": (_NUMBER, 1e-10, "", "free-surface solver tolerance"),
     },
+    "model": {
+        "variant": ((str,), "regularized", "",
+                    "regularized, thesis-first-order or thesis-second-order"),
+        "self_diffusivity": (_NUMBER, None, "m^2/s", "axial self-diffusivity D_F"),
+        "self_diffusivity_fraction": (_NUMBER, 0.1, "",
+                                      "D_F as a fraction of |D| = K dmu^2 when not given"),
+        "interface_length": (_NUMBER, None, "m", "interface length l (default: grain size)"),
+        "stiffness": (_NUMBER, None, "m^4/s", "interface stiffness kappa (default K l^2)"),
+        "face_mobility": ((str,), "harmonic", "", "harmonic or arithmetic face composition"),
+    },
     "coefficient": {
         "order": ((int,), 1, "", "1 (eqs. A.23, A.31) or 2 (A.37, A.38)"),
         "flux_reading": ((str,), "clipped", "", "clipped, both-flow or unclipped (Newton)"),
@@ -121,6 +135,59 @@ class SurfaceSettings:
     rtol: float = 1e-10
 
 
+MODEL_VARIANTS = {
+    "regularized": "the well-posed mean-friction gradient flow (DESIGN.md section 3)",
+    "thesis-first-order": "eq. 4.12 / eqs. 4.28-4.30 as printed (ill-posed for D < 0)",
+    "thesis-second-order": "eq. A.38 with the gradient-dependent D(g) (two species)",
+}
+"""dict: The axial models by name."""
+
+FACE_MOBILITIES = ("harmonic", "arithmetic")
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """The axial segregation model of a scene (section ``[model]``).
+
+    Args:
+        variant: A key of :data:`MODEL_VARIANTS`.
+        self_diffusivity: Axial self-diffusivity ``D_F`` in m^2/s; ``None``
+            takes ``self_diffusivity_fraction * |D|`` with ``|D| = K dmu^2``.
+        self_diffusivity_fraction: See above (default 0.1: bands coarsen).
+        interface_length: Interface length ``l`` in m; ``None`` takes the
+            grain size.
+        stiffness: Interface stiffness ``kappa`` in m^4/s; ``None`` takes
+            ``K l^2``.
+        face_mobility: How the face composition is averaged: ``"harmonic"``
+            (keeps C in [0, 1]) or ``"arithmetic"``.
+    """
+
+    variant: str = "regularized"
+    self_diffusivity: float | None = None
+    self_diffusivity_fraction: float = 0.1
+    interface_length: float | None = None
+    stiffness: float | None = None
+    face_mobility: str = "harmonic"
+
+    def __post_init__(self):
+        if self.variant not in MODEL_VARIANTS:
+            allowed = f"one of {', '.join(MODEL_VARIANTS)}"
+            raise ParameterError("model.variant", self.variant, allowed)
+        if self.face_mobility not in FACE_MOBILITIES:
+            raise ParameterError(
+                "model.face_mobility", self.face_mobility, f"one of {', '.join(FACE_MOBILITIES)}"
+            )
+        for name in ("self_diffusivity", "self_diffusivity_fraction", "stiffness"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0):
+                raise ParameterError(f"model.{name}", value, "a finite number >= 0")
+        if self.interface_length is not None and not (
+            math.isfinite(self.interface_length) and self.interface_length > 0
+        ):
+            length = self.interface_length
+            raise ParameterError("model.interface_length", length, "a number > 0 in m")
+
+
 @dataclass(frozen=True)
 class Scene:
     """A validated scene.
@@ -133,6 +200,7 @@ class Scene:
         material: The bulk material.
         mixture: The species.
         surface: Free-surface settings.
+        model: Settings of the axial model (``[model]``).
         coefficient: Settings of the segregation coefficient.
         composition_dependence: Whether the scene asks for ``D(C)``.
         data: The scene as a nested dict (every key filled in), for round trips.
@@ -146,6 +214,7 @@ class Scene:
     material: Material
     mixture: Mixture
     surface: SurfaceSettings
+    model: ModelSettings
     coefficient: CoefficientSettings
     composition_dependence: bool
     data: dict
@@ -421,6 +490,7 @@ def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
     operation = _operation_from(full["operation"], drum, material)
     mixture = Mixture(Species(**item) for item in full["species"])
     surface = SurfaceSettings(**full["surface"])
+    model = ModelSettings(**full["model"])
     coefficient_keys = dict(full["coefficient"])
     composition_dependence = coefficient_keys.pop("composition_dependence")
     coefficient = CoefficientSettings(rtol=surface.rtol, **coefficient_keys)
@@ -440,6 +510,7 @@ def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
         material=material,
         mixture=mixture,
         surface=surface,
+        model=model,
         coefficient=coefficient,
         composition_dependence=composition_dependence,
         data=full,

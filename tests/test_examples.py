@@ -21,6 +21,7 @@ def test_example_runs(script, tmp_path):
         [str(ROOT), *filter(None, [env.get("PYTHONPATH")])]
     )
     env["PDEBAND_EXAMPLE_OUTPUT"] = str(tmp_path)
+    env["PDEBAND_EXAMPLE_QUICK"] = "1"  # examples shorten their runs
     env["MPLBACKEND"] = "Agg"
     result = subprocess.run(
         [sys.executable, str(script)], cwd=tmp_path, env=env,

@@ -10,6 +10,12 @@ Subcommands:
 * ``pdeband predict [SCENE] [--set ...] [--json]``: whether the scene's uniform
   mixture segregates, the band width, number and onset from linear stability
   (default scene: the demo).
+* ``pdeband run [SCENE] [--set ...] [--out DIR] [--json]``: the main job: run a
+  scene (default: the demo) into a stored run, pictures and a summary.
+* ``pdeband explain [SCENE] [--set ...] [--json]``: what a scene compiles into,
+  and why.
+* ``pdeband resume RUN.h5 [--end-time T] [--json]``: continue a stored run.
+* ``pdeband movie RUN.h5 OUT.mp4``: render a stored run as a movie.
 * ``pdeband scenes``: list the shipped presets.
 
 Errors caused by input exit with status 2 and one line on stderr.
@@ -263,6 +269,75 @@ def _predict(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_run_summary(summary: dict) -> None:
+    counts = summary["band_count"]
+    lines = [
+        f"scene          {summary['scene']} ({summary['model']}"
+        + (", grid dependent" if summary["grid_dependent"] else "") + ")",
+        f"cells          {summary['cells']}",
+        f"time           {summary['t_final']:.6g} s of {summary['t_end']:.6g} s "
+        f"({summary['frames']} frames): {summary['stop_reason']}",
+        f"bands          {summary['bands_final']} at the end"
+        + (f", wavelength {summary['wavelength_m'] * 100:.3g} cm"
+           if summary.get("wavelength_m") and summary["wavelength_m"] < 1e9 else ""),
+        "band count     " + ", ".join(f"{n} at {t:.3g} s" for t, n in counts[:: max(
+            1, len(counts) // 6)]),
+        f"concentration  min {summary['min_concentration']:.4g}, max "
+        f"{summary['max_concentration']:.4g}; conservation error "
+        f"{summary['conservation_error']:.2e}",
+        f"wall time      {summary['wall_time_s']:.2f} s",
+        f"run file       {summary['run_file']}",
+    ]
+    for name, path in summary.get("pictures", {}).items():
+        lines.append(f"{name:<15}{path}")
+    lines.append(f"summary        {summary['summary_file']}")
+    print("\n".join(lines))
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .run import run_scene
+
+    scene = load_scene(args.scene or RUN_DEFAULT_SCENE, args.overrides)
+    progress = False if args.json else None
+    summary = run_scene(scene, args.out, progress=progress)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_run_summary(summary)
+    return 0
+
+
+def _explain(args: argparse.Namespace) -> int:
+    from .run import plan_run
+
+    scene = load_scene(args.scene or RUN_DEFAULT_SCENE, args.overrides)
+    result = plan_run(scene).explain()
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"scene {result['scene']}: model {result['model']}"
+          + (" (grid dependent: ill-posed)" if result["grid_dependent"] else ""))
+    for choice in result["choices"]:
+        print(f"  {choice['what']:<12} {choice['why']}")
+    prediction = result["prediction"]
+    if prediction.get("fastest_wavelength_m"):
+        print(f"  {'prediction':<12} {prediction['expected_bands']:.3g} bands of wavelength "
+              f"{prediction['fastest_wavelength_m'] * 100:.3g} cm after about "
+              f"{prediction['onset_time_s']:.3g} s")
+    return 0
+
+
+def _resume(args: argparse.Namespace) -> int:
+    from .run import resume_run
+
+    summary = resume_run(args.run_file, end_time=args.end_time, progress=not args.json)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_run_summary(summary)
+    return 0
+
+
 def _scenes(args: argparse.Namespace) -> int:
     presets = list_presets()
     if args.json:
@@ -271,6 +346,17 @@ def _scenes(args: argparse.Namespace) -> int:
     width = max(len(name) for name in presets)
     for name, description in presets.items():
         print(f"{name:<{width}}  {description}")
+    return 0
+
+
+def _movie(args: argparse.Namespace) -> int:
+    from .movie import movie_frame_indices, render_movie
+    from .storage import read_run
+
+    path = render_movie(args.run, args.output, fps=args.fps, max_frames=args.max_frames)
+    stored = len(read_run(args.run).times)
+    count = len(movie_frame_indices(stored, args.max_frames))
+    print(f"{path}  ({count} frames of {stored} stored, {args.fps:g} fps)")
     return 0
 
 
@@ -316,9 +402,51 @@ def build_parser() -> argparse.ArgumentParser:
     predict.add_argument("--json", action="store_true", help="print one JSON object")
     predict.set_defaults(handler=_predict)
 
+    run = sub.add_parser(
+        "run", help="run a scene into a stored run, pictures and a summary (the main job)",
+        description="Run a scene (default: the demo): writes the HDF5 run file, kymograph.png, "
+        "profiles.png and summary.json into --out.",
+    )
+    _add_scene_arguments(run, RUN_DEFAULT_SCENE)
+    run.add_argument("--out", default="pdeband-out", metavar="DIR",
+                     help="output directory (default: pdeband-out)")
+    run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    run.set_defaults(handler=_run)
+
+    explain = sub.add_parser(
+        "explain", help="what a scene compiles into, and why",
+        description="Show the model, coefficients, grid, end time and solver that a scene "
+        "compiles into, with the reason for each choice.",
+    )
+    _add_scene_arguments(explain, RUN_DEFAULT_SCENE)
+    explain.add_argument("--json", action="store_true", help="print one JSON object")
+    explain.set_defaults(handler=_explain)
+
+    resume = sub.add_parser("resume", help="continue a stored run from its last frame")
+    resume.add_argument("run_file", metavar="RUN.h5", help="run file written by pdeband run")
+    resume.add_argument("--end-time", type=float, default=None, metavar="T",
+                        help="new end time in s (default: the run's own)")
+    resume.add_argument("--json", action="store_true", help="print the summary as JSON")
+    resume.set_defaults(handler=_resume)
+
     scenes = sub.add_parser("scenes", help="list the shipped preset scenes")
     scenes.add_argument("--json", action="store_true", help="print one JSON object")
     scenes.set_defaults(handler=_scenes)
+
+    movie = sub.add_parser(
+        "movie", help="film a run: profile and growing kymograph",
+        description="Write a movie of a run file: the concentration profiles (left) beside "
+        "the kymograph up to the current time (right), one movie frame per stored frame. "
+        'Needs the movie extra: python3 -m pip install "pdeband[movie]".',
+    )
+    movie.add_argument("run", metavar="RUN.h5", help="the run file")
+    movie.add_argument("output", metavar="OUT.mp4", help="the movie file (.mp4, .mkv, ...)")
+    movie.add_argument("--fps", type=int, default=10, help="frames per second (default: 10)")
+    movie.add_argument(
+        "--max-frames", type=int, default=None, metavar="N",
+        help="at most N movie frames, evenly spaced over the stored frames (default: all)",
+    )
+    movie.set_defaults(handler=_movie)
     return parser
 
 

@@ -6,28 +6,49 @@ one, into a new :class:`matplotlib.figure.Figure` created directly (not through
 the functions work headless. Each function returns the figure it drew on; save
 it with :meth:`~matplotlib.figure.Figure.savefig`.
 
+The pictures of a run (:func:`plot_kymograph`, :func:`plot_profiles`,
+:func:`plot_band_count`) take a :class:`~pdeband.storage.RunData` from
+:func:`~pdeband.storage.read_run`, the path of a run file, or explicit arrays:
+``frame_times`` (s, shape ``(frames,)``, strictly increasing), ``z`` (cell
+centres in m, shape ``(cells,)``), ``concentrations`` (all ``n`` species, shape
+``(frames, n, cells)``, or ``(frames, cells)`` for the first of two species) and
+optionally ``names``. Lengths are drawn in cm, times in s. Species ``i`` has
+the same colour in every picture (``tab10`` by default).
+
 .. autosummary::
    :nosignatures:
 
    plot_free_surfaces
+   plot_kymograph
+   plot_profiles
+   plot_band_count
    PLOT_UNITS
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.colors import BoundaryNorm, Colormap, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 
-from .errors import ParameterError
+from .bands import count_bands
+from .errors import ParameterError, PdebandError
 from .surface import FreeSurfaceProfile
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.collections import QuadMesh
+
+    from .storage import RunData
 
 PLOT_UNITS = {
     "normalised": ("x / R", "y / R"),
@@ -209,4 +230,592 @@ def plot_free_surfaces(
                 )
                 texts.append(name)
         ax.legend(handles, texts, loc="upper left", fontsize="small", framealpha=0.9)
+    return fig
+
+
+# --- pictures of a run ------------------------------------------------------------------
+
+KYMOGRAPH_MODES = ("dominant", "continuous")
+"""tuple: Modes of :func:`plot_kymograph`."""
+
+TIME_SCALES = ("linear", "log")
+"""tuple: Scales of the time axis."""
+
+SPECIES_CMAP = "tab10"
+"""str: Default colormap of the species (one colour each, in order)."""
+
+CONCENTRATION_CMAP = "viridis"
+"""str: Default colormap of a continuous concentration."""
+
+PROFILE_LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1.5)), (0, (3, 1, 1, 1, 1, 1)))
+"""tuple: Line style of each time in :func:`plot_profiles`, repeated as needed."""
+
+KYMOGRAPH_FIGSIZE = (7.0, 5.0)
+"""tuple: Size in inches of a new kymograph figure."""
+
+PROFILE_FIGSIZE = (8.0, 4.0)
+"""tuple: Size in inches of a new profile figure."""
+
+BAND_COUNT_FIGSIZE = (6.5, 4.0)
+"""tuple: Size in inches of a new band-count figure."""
+
+SUM_TOLERANCE = 1e-3
+"""float: Largest deviation of the sum of all species from one accepted in given arrays."""
+
+
+@dataclass(frozen=True)
+class _RunFrames:
+    """The frames of a run, checked, as the pictures use them.
+
+    Attributes:
+        times: Frame times in s, shape ``(frames,)``, strictly increasing.
+        z: Cell centres in m, shape ``(cells,)``, strictly increasing.
+        concentrations: All species, shape ``(frames, n, cells)``.
+        names: One name per species.
+        bands: Band records (``times``, ``count``, ...), possibly empty.
+    """
+
+    times: np.ndarray
+    z: np.ndarray
+    concentrations: np.ndarray
+    names: tuple[str, ...]
+    bands: dict
+
+    @property
+    def species(self) -> int:
+        """int: Number of species."""
+        return self.concentrations.shape[1]
+
+    @property
+    def z_edges(self) -> np.ndarray:
+        """numpy.ndarray: Cell edges in m, shape ``(cells + 1,)``."""
+        return _centre_edges(self.z)
+
+    @property
+    def cell_width(self) -> float:
+        """float: Mean cell width in m."""
+        return float(np.mean(np.diff(self.z_edges)))
+
+
+def _centre_edges(centres: np.ndarray) -> np.ndarray:
+    """Edges around cell centres: midpoints, the ends half a cell out."""
+    if centres.size == 1:
+        half = abs(centres[0]) if centres[0] != 0 else 0.5
+        return np.array([centres[0] - half, centres[0] + half])
+    inner = 0.5 * (centres[1:] + centres[:-1])
+    first = centres[0] - 0.5 * (centres[1] - centres[0])
+    last = centres[-1] + 0.5 * (centres[-1] - centres[-2])
+    return np.concatenate([[first], inner, [last]])
+
+
+def _time_edges(times: np.ndarray, time_scale: str) -> np.ndarray:
+    """Edges of the frame rows: midpoints (geometric on a log axis), ends at the frames."""
+    if time_scale == "log":
+        if times.size == 1:
+            return np.array([times[0] / math.sqrt(10.0), times[0] * math.sqrt(10.0)])
+        inner = np.sqrt(times[1:] * times[:-1])
+    else:
+        if times.size == 1:
+            half = 0.5 * max(abs(float(times[0])), 1.0)
+            low = times[0] - half if times[0] < 0 else max(times[0] - half, 0.0)
+            return np.array([low, times[0] + half])
+        inner = 0.5 * (times[1:] + times[:-1])
+    return np.concatenate([[times[0]], inner, [times[-1]]])
+
+
+def _check_axis_values(name: str, values: Any, what: str) -> np.ndarray:
+    """A non-empty, finite, strictly increasing 1-d array."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, type(values).__name__, f"a 1-d array of {what}") from None
+    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)):
+        raise ParameterError(
+            name, f"array of shape {array.shape}", f"a non-empty 1-d array of finite {what}"
+        )
+    if np.any(np.diff(array) <= 0):
+        raise ParameterError(name, "values not increasing", f"strictly increasing {what}")
+    return array
+
+
+def _run_frames(
+    run: RunData | str | Path | None,
+    frame_times: Any = None,
+    z: Any = None,
+    concentrations: Any = None,
+    names: Sequence[str] | None = None,
+) -> _RunFrames:
+    """The frames of ``run`` (a RunData or a run file) or of explicit arrays, checked.
+
+    Args:
+        run: A :class:`~pdeband.storage.RunData`, the path of a run file, or
+            ``None`` to use the arrays.
+        frame_times: Frame times in s, shape ``(frames,)``.
+        z: Cell centres in m, shape ``(cells,)``.
+        concentrations: All species ``(frames, n, cells)``, or the first of two
+            species ``(frames, cells)``.
+        names: Species names (relabel a run, or name the arrays' species).
+
+    Returns:
+        _RunFrames: The checked frames.
+    """
+    arrays = {"frame_times": frame_times, "z": z, "concentrations": concentrations}
+    given = [key for key, value in arrays.items() if value is not None]
+    bands: dict = {}
+    if run is not None:
+        if given:
+            raise PdebandError(
+                f"give either a run or the arrays frame_times, z and concentrations, not both "
+                f"(got a run and {', '.join(given)})"
+            )
+        if isinstance(run, str | Path):
+            from .storage import read_run
+
+            run = read_run(run)
+        try:
+            frame_times, z, concentrations = run.times, run.z, run.concentrations
+        except AttributeError:
+            raise ParameterError(
+                "run", type(run).__name__,
+                "a RunData from pdeband.storage.read_run or the path of a run file",
+            ) from None
+        if names is None:
+            names = getattr(run, "names", None)
+        bands = dict(getattr(run, "bands", None) or {})
+    elif len(given) < len(arrays):
+        missing = ", ".join(key for key in arrays if key not in given)
+        raise PdebandError(
+            "no run given: pass a RunData (pdeband.storage.read_run), the path of a run file, "
+            f"or the arrays frame_times, z and concentrations (missing: {missing})"
+        )
+    times = _check_axis_values("frame_times", frame_times, "times in s")
+    z = _check_axis_values("z", z, "cell centres in m")
+    try:
+        c = np.asarray(concentrations, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            "concentrations", type(concentrations).__name__, "an array of concentrations"
+        ) from None
+    if c.ndim == 2:
+        c = np.stack([c, 1.0 - c], axis=1)
+    if c.ndim != 3 or c.shape[0] != times.size or c.shape[2] != z.size or c.shape[1] < 2:
+        raise ParameterError(
+            "concentrations", f"array of shape {c.shape}",
+            f"all species as (frames, n, cells) = ({times.size}, n >= 2, {z.size}), or the "
+            f"first of two species as ({times.size}, {z.size})",
+        )
+    if not np.all(np.isfinite(c)):
+        raise ParameterError("concentrations", "non-finite values", "finite concentrations")
+    deviation = float(np.max(np.abs(c.sum(axis=1) - 1.0)))
+    if deviation > SUM_TOLERANCE:
+        raise ParameterError(
+            "concentrations", f"species summing to 1 +- {deviation:.3g}",
+            f"all n species, summing to 1 within {SUM_TOLERANCE:g} in every cell",
+            "append the last species as 1 - sum (pdeband.bands.full_composition)",
+        )
+    n = c.shape[1]
+    if names is None:
+        names = tuple(f"C_{i + 1}" for i in range(n))
+    names = tuple(str(name) for name in names)
+    if len(names) != n:
+        raise ParameterError("names", names, f"{n} names, one per species")
+    return _RunFrames(times, z, c, names, bands)
+
+
+def _colormap(cmap: str | Colormap) -> Colormap:
+    """The colormap named ``cmap`` (or ``cmap`` itself)."""
+    if isinstance(cmap, Colormap):
+        return cmap
+    try:
+        return colormaps[cmap]
+    except (KeyError, TypeError):
+        raise ParameterError("cmap", cmap, "the name of a matplotlib colormap") from None
+
+
+def _species_colors(count: int, cmap: str | Colormap | None) -> list:
+    """One colour per species: the first colours of a qualitative map, else samples."""
+    colormap = _colormap(SPECIES_CMAP if cmap is None else cmap)
+    if isinstance(colormap, ListedColormap) and count <= colormap.N <= 20:
+        return [colormap(i) for i in range(count)]
+    if cmap is None:  # more species than the qualitative default has colours
+        colormap = _colormap(CONCENTRATION_CMAP)
+    if count == 1:
+        return [colormap(0.5)]
+    return [colormap(v) for v in np.linspace(0.0, 1.0, count)]
+
+
+def _species_index(species: int | str, names: tuple[str, ...]) -> int:
+    """Index of ``species`` given by index or name."""
+    n = len(names)
+    if isinstance(species, str):
+        if species in names:
+            return names.index(species)
+    elif isinstance(species, int | np.integer) and not isinstance(species, bool):
+        if -n <= species < n:
+            return int(species) % n
+    raise ParameterError(
+        "species", species, f"an index 0 .. {n - 1} or one of the names {', '.join(names)}"
+    )
+
+
+def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ParameterError(name, value, f"one of {', '.join(map(repr, choices))}")
+    return value
+
+
+def _format_time(t: float) -> str:
+    """``t = ... s`` with three significant digits."""
+    return f"t = {t:.3g} s"
+
+
+def _draw_kymograph(
+    ax: Axes,
+    frames: _RunFrames,
+    mode: str,
+    species: int | str,
+    time_scale: str,
+    cmap: str | Colormap | None,
+) -> tuple[QuadMesh, np.ndarray]:
+    """Draw the space-time diagram of ``frames`` into ``ax`` with a colorbar.
+
+    Returns:
+        tuple: The mesh and the indices of the frames drawn (rows of the mesh).
+    """
+    mode = _check_choice("mode", mode, KYMOGRAPH_MODES)
+    time_scale = _check_choice("time_scale", time_scale, TIME_SCALES)
+    rows = np.arange(frames.times.size)
+    if time_scale == "log":
+        rows = rows[frames.times > 0]
+        if rows.size == 0:
+            raise PdebandError("a log time axis needs frames at t > 0; this run has only t <= 0")
+    times = frames.times[rows]
+    c = frames.concentrations[rows]
+    t_edges = _time_edges(times, time_scale)
+    z_edges = 100.0 * frames.z_edges
+    fig = ax.get_figure()
+    if mode == "dominant":
+        n = frames.species
+        colormap = ListedColormap(_species_colors(n, cmap), name="species")
+        norm = BoundaryNorm(np.arange(n + 1) - 0.5, n)
+        mesh = ax.pcolormesh(
+            z_edges, t_edges, np.argmax(c, axis=1), cmap=colormap, norm=norm,
+            shading="flat", rasterized=True,
+        )
+        colorbar = fig.colorbar(mesh, ax=ax, pad=0.02)
+        colorbar.set_ticks(np.arange(n), labels=list(frames.names))
+        colorbar.set_label("dominant species")
+        colorbar.ax.tick_params(length=0)
+    else:
+        index = _species_index(species, frames.names)
+        mesh = ax.pcolormesh(
+            z_edges, t_edges, c[:, index, :],
+            cmap=_colormap(CONCENTRATION_CMAP if cmap is None else cmap),
+            vmin=0.0, vmax=1.0, shading="flat", rasterized=True,
+        )
+        colorbar = fig.colorbar(mesh, ax=ax, pad=0.02)
+        colorbar.set_label(f"concentration of {frames.names[index]}")
+    if time_scale == "log":
+        ax.set_yscale("log")
+    ax.set_xlim(z_edges[0], z_edges[-1])
+    ax.set_ylim(t_edges[0], t_edges[-1])
+    ax.set_xlabel("z [cm]")
+    ax.set_ylabel("t [s]")
+    return mesh, rows
+
+
+def plot_kymograph(
+    run: RunData | str | Path | None = None,
+    *,
+    ax: Axes | None = None,
+    mode: str = "dominant",
+    species: int | str = 0,
+    time_scale: str = "linear",
+    cmap: str | Colormap | None = None,
+    frame_times: Any = None,
+    z: Any = None,
+    concentrations: Any = None,
+    names: Sequence[str] | None = None,
+) -> Figure:
+    """Draw the space-time diagram (kymograph) of a run, as in the thesis.
+
+    The drum axis ``z`` (cm) runs horizontally, time upwards. Every stored frame
+    is one row from the midpoint to the previous frame to the midpoint to the
+    next (geometric midpoints on a log axis; the first and last rows end at
+    their frames), every cell one column between its edges.
+
+    Args:
+        run: A :class:`~pdeband.storage.RunData`, the path of a run file, or
+            ``None`` to draw the arrays ``frame_times``, ``z``, ``concentrations``.
+        ax: Axes to draw on; ``None`` creates a new figure (headless).
+        mode: ``"dominant"``: the species of largest concentration in each cell
+            and frame, one colour each, named on the colorbar; ``"continuous"``:
+            the concentration of ``species`` on a continuous colormap from 0 to 1.
+        species: The species of ``"continuous"``, by index or name.
+        time_scale: ``"linear"`` or ``"log"`` (frames at ``t <= 0`` are left out).
+        cmap: Name of a matplotlib colormap (or a Colormap); ``None`` takes
+            ``tab10`` (dominant) or ``viridis`` (continuous).
+        frame_times: Frame times in s, shape ``(frames,)`` (without ``run``).
+        z: Cell centres in m, shape ``(cells,)`` (without ``run``).
+        concentrations: All species ``(frames, n, cells)`` or the first of two
+            species ``(frames, cells)`` (without ``run``).
+        names: Species names; default the run's, else ``C_1 .. C_n``.
+
+    Returns:
+        matplotlib.figure.Figure: The figure holding the axes.
+
+    Raises:
+        ParameterError: If ``mode``, ``time_scale``, ``species``, ``cmap`` or
+            the arrays are invalid.
+        PdebandError: If both or neither of a run and arrays are given, or a log
+            axis has no frame at ``t > 0``.
+    """
+    frames = _run_frames(run, frame_times, z, concentrations, names)
+    _check_choice("mode", mode, KYMOGRAPH_MODES)
+    _check_choice("time_scale", time_scale, TIME_SCALES)
+    fig, ax = _figure_and_axes(ax, KYMOGRAPH_FIGSIZE)
+    _draw_kymograph(ax, frames, mode, species, time_scale, cmap)
+    return fig
+
+
+def _nearest_frames(frame_times: np.ndarray, times: Any) -> list[int]:
+    """Indices of the frames nearest to ``times`` (default: the last frame), without repeats."""
+    if times is None:
+        return [frame_times.size - 1]
+    wanted = np.atleast_1d(np.asarray(times, dtype=float))
+    if wanted.ndim != 1 or wanted.size == 0 or not np.all(np.isfinite(wanted)):
+        raise ParameterError("times", times, "a finite time in s or a non-empty list of them")
+    indices: list[int] = []
+    for t in wanted:
+        index = int(np.argmin(np.abs(frame_times - t)))
+        if index not in indices:
+            indices.append(index)
+    return indices
+
+
+def plot_profiles(
+    run: RunData | str | Path | None = None,
+    times: float | Sequence[float] | None = None,
+    *,
+    ax: Axes | None = None,
+    cmap: str | Colormap | None = None,
+    legend: bool = True,
+    frame_times: Any = None,
+    z: Any = None,
+    concentrations: Any = None,
+    names: Sequence[str] | None = None,
+) -> Figure:
+    """Draw the concentration profiles of all species along the drum (thesis figs 5.10, 5.11).
+
+    Args:
+        run: A :class:`~pdeband.storage.RunData`, the path of a run file, or
+            ``None`` to draw the arrays ``frame_times``, ``z``, ``concentrations``.
+        times: Time(s) in s; each draws the stored frame nearest to it (frames
+            chosen twice are drawn once). ``None`` draws the last frame.
+        ax: Axes to draw on; ``None`` creates a new figure (headless).
+        cmap: Colormap of the species (one colour each); ``None`` takes ``tab10``.
+        legend: Whether to draw the legend (species by colour, times by line
+            style) above the axes.
+        frame_times: Frame times in s, shape ``(frames,)`` (without ``run``).
+        z: Cell centres in m, shape ``(cells,)`` (without ``run``).
+        concentrations: All species ``(frames, n, cells)`` or the first of two
+            species ``(frames, cells)`` (without ``run``).
+        names: Species names; default the run's, else ``C_1 .. C_n``.
+
+    Returns:
+        matplotlib.figure.Figure: The figure holding the axes; the axes hold one
+        line per species and time, species fastest.
+
+    Raises:
+        ParameterError: If ``times``, ``cmap`` or the arrays are invalid.
+        PdebandError: If both or neither of a run and arrays are given.
+    """
+    frames = _run_frames(run, frame_times, z, concentrations, names)
+    indices = _nearest_frames(frames.times, times)
+    colors = _species_colors(frames.species, cmap)
+    fig, ax = _figure_and_axes(ax, PROFILE_FIGSIZE)
+    z_cm = 100.0 * frames.z
+    styles = [PROFILE_LINESTYLES[k % len(PROFILE_LINESTYLES)] for k in range(len(indices))]
+    for index, style in zip(indices, styles, strict=True):
+        for i, color in enumerate(colors):
+            ax.plot(z_cm, frames.concentrations[index, i], color=color, ls=style, lw=1.5)
+    edges = 100.0 * frames.z_edges
+    ax.set_xlim(edges[0], edges[-1])
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlabel("z [cm]")
+    ax.set_ylabel("concentration")
+    if legend:
+        handles = [Line2D([], [], color=color, lw=2.0) for color in colors]
+        texts = list(frames.names)
+        title = None
+        if len(indices) == 1:
+            title = _format_time(frames.times[indices[0]])
+        else:
+            handles += [Line2D([], [], color="0.2", ls=style, lw=1.5) for style in styles]
+            texts += [_format_time(frames.times[index]) for index in indices]
+        ax.legend(
+            handles, texts, title=title, loc="lower left", bbox_to_anchor=(0.0, 1.01),
+            ncol=min(len(handles), 6), fontsize="small", title_fontsize="small",
+            frameon=False, borderaxespad=0.0, alignment="left",
+        )
+    return fig
+
+
+def _contrast(frames: _RunFrames) -> np.ndarray:
+    """Largest ``max - min`` along the drum over the species, per frame."""
+    return np.ptp(frames.concentrations, axis=2).max(axis=1)
+
+
+def _segregated_records(
+    frames: _RunFrames, times: np.ndarray, min_contrast: float
+) -> np.ndarray:
+    """Mask of band records to draw: all but those at frames of contrast below the limit."""
+    contrast = _contrast(frames)
+    right = np.clip(np.searchsorted(frames.times, times), 1, max(frames.times.size - 1, 1))
+    left = right - 1
+    if frames.times.size == 1:
+        nearest = np.zeros(times.size, dtype=int)
+    else:
+        closer_left = np.abs(times - frames.times[left]) <= np.abs(frames.times[right] - times)
+        nearest = np.where(closer_left, left, right)
+    at_frame = np.isclose(times, frames.times[nearest], rtol=1e-9, atol=1e-9)
+    return ~at_frame | (contrast[nearest] >= min_contrast)
+
+
+def _counts_per_frame(
+    frames: _RunFrames, min_width: float, threshold: float | None, min_contrast: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Band count of every frame whose concentrations vary by at least ``min_contrast``."""
+    keep = np.flatnonzero(_contrast(frames) >= min_contrast)
+    counts = [
+        count_bands(
+            frames.concentrations[k, :-1], frames.cell_width,
+            min_width=min_width, threshold=threshold,
+        )
+        for k in keep
+    ]
+    return frames.times[keep], np.asarray(counts, dtype=float)
+
+
+def plot_band_count(
+    run: RunData | str | Path | None = None,
+    *,
+    ax: Axes | None = None,
+    fit: Any = None,
+    time_scale: str = "log",
+    min_width: float = 0.0,
+    threshold: float | None = None,
+    min_contrast: float = 0.1,
+    frame_times: Any = None,
+    z: Any = None,
+    concentrations: Any = None,
+    counts: Any = None,
+) -> Figure:
+    """Draw the number of bands against time.
+
+    The counts are the run's band records (``run.bands``, written while it ran)
+    if it has any, otherwise they are computed for every stored frame with
+    :func:`~pdeband.bands.count_bands`. Frames in which no species varies along
+    the drum by ``min_contrast`` or more (the mixture before the bands have
+    formed, where counting would count noise) are left out, and so are the
+    band records taken at such frames; records at times without a stored frame
+    are all drawn.
+
+    Args:
+        run: A :class:`~pdeband.storage.RunData`, the path of a run file, or
+            ``None`` to use the arrays.
+        ax: Axes to draw on; ``None`` creates a new figure (headless).
+        fit: Optional fit of the coarsening, an object with a ``predict(t)``
+            method (band count at times ``t`` in s) and a ``law`` attribute
+            (named in the legend), drawn over the times of the counts.
+        time_scale: ``"log"`` (default; times ``t <= 0`` are left out) or
+            ``"linear"``.
+        min_width: Computed counts only: runs narrower than this (m) merge into
+            their neighbours (:func:`~pdeband.bands.find_bands`).
+        threshold: Computed counts only: see :func:`~pdeband.bands.find_bands`.
+        min_contrast: The smallest ``max - min`` along the drum of some species
+            for a frame (or the band record at it) to be drawn, in [0, 1]; 0
+            draws all.
+        frame_times: Times in s: of the frames (with ``z`` and
+            ``concentrations``) or of ``counts``.
+        z: Cell centres in m, shape ``(cells,)``.
+        concentrations: All species ``(frames, n, cells)`` or the first of two
+            species ``(frames, cells)``.
+        counts: Band counts at ``frame_times`` (instead of ``z`` and
+            ``concentrations``).
+
+    Returns:
+        matplotlib.figure.Figure: The figure holding the axes.
+
+    Raises:
+        ParameterError: If an argument is invalid or ``fit`` lacks
+            ``predict``/``law``.
+        PdebandError: If the sources of the counts are ambiguous or missing.
+    """
+    time_scale = _check_choice("time_scale", time_scale, TIME_SCALES)
+    if not 0.0 <= min_contrast <= 1.0:
+        raise ParameterError("min_contrast", min_contrast, "a concentration difference in [0, 1]")
+    if fit is not None and not (callable(getattr(fit, "predict", None)) and hasattr(fit, "law")):
+        raise ParameterError(
+            "fit", type(fit).__name__,
+            "an object with a predict(t) method and a law attribute (a coarsening fit)",
+        )
+    if counts is not None:
+        if run is not None or z is not None or concentrations is not None:
+            raise PdebandError(
+                "give counts with frame_times alone, without a run, z or concentrations"
+            )
+        if frame_times is None:
+            raise PdebandError("counts need their times: pass frame_times as well")
+        t = _check_axis_values("frame_times", frame_times, "times in s")
+        k = np.asarray(counts, dtype=float)
+        if k.shape != t.shape:
+            raise ParameterError(
+                "counts", f"array of shape {k.shape}", f"one count per time, shape {t.shape}"
+            )
+    else:
+        frames = _run_frames(run, frame_times, z, concentrations)
+        records = frames.bands
+        length = min(len(records.get("times", ())), len(records.get("count", ())))
+        if length:
+            t = np.asarray(records["times"][:length], dtype=float)
+            k = np.asarray(records["count"][:length], dtype=float)
+            keep = _segregated_records(frames, t, min_contrast)
+            t, k = t[keep], k[keep]
+        else:
+            t, k = _counts_per_frame(frames, min_width, threshold, min_contrast)
+    if time_scale == "log":
+        t, k = t[t > 0], k[t > 0]
+
+    fig, ax = _figure_and_axes(ax, BAND_COUNT_FIGSIZE)
+    if time_scale == "log":
+        ax.set_xscale("log")
+    if t.size:
+        ax.plot(t, k, marker="o", ms=3.5, lw=1.2, color="C0", drawstyle="steps-post",
+                label="bands")
+        top = max(1.0, float(np.nanmax(k)))
+        if fit is not None:
+            if time_scale == "log":
+                t_fit = np.geomspace(t[0], t[-1], 200) if t[-1] > t[0] else t[:1]
+            else:
+                t_fit = np.linspace(t[0], t[-1], 200)
+            k_fit = np.asarray(fit.predict(t_fit), dtype=float)
+            if k_fit.shape != t_fit.shape:
+                raise ParameterError(
+                    "fit.predict(t)", f"array of shape {k_fit.shape}",
+                    f"one count per time, shape {t_fit.shape}",
+                )
+            ax.plot(t_fit, k_fit, color="C3", ls="--", lw=1.5, label=f"fit: {fit.law}")
+            ax.legend(fontsize="small")
+            finite = k_fit[np.isfinite(k_fit)]
+            if finite.size:  # show the fit, but not where it runs away from the counts
+                top = max(top, min(float(finite.max()), 3.0 * top))
+        ax.set_ylim(bottom=0.0, top=top * 1.1 + 0.5)
+    else:
+        ax.text(0.5, 0.5, "no bands to count", transform=ax.transAxes, ha="center",
+                va="center", color="0.4")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("number of bands")
+    ax.grid(True, which="major", alpha=0.3)
     return fig

@@ -97,6 +97,36 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], Any, str, str]]] = {
         "stiffness": (_NUMBER, None, "m^4/s", "interface stiffness kappa (default K l^2)"),
         "face_mobility": ((str,), "harmonic", "", "harmonic or arithmetic face composition"),
     },
+    "initial": {
+        "kind": ((str,), "noise", "", "noise, end-wall or multispecies"),
+        "amplitude": (_NUMBER, 1e-3, "", "RMS of the seeded noise"),
+        "correlation_length": (_NUMBER, None, "m", "noise correlation length (default l)"),
+        "interior": (_NUMBER, 0.99, "", "end-wall start: C of the first species inside"),
+        "wall": (_NUMBER, 0.5, "", "end-wall start: C of the first species at the walls"),
+        "wall_width": (_NUMBER, 0.01, "m", "end-wall start: width of the wall layers"),
+    },
+    "numerics": {
+        "cells": ((int, str), "auto", "", 'number of cells, or "auto" (from the wavelength)'),
+        "cells_per_interface": ((int,), 4, "", "cells per interface length when auto"),
+        "end_time": (_NUMBER, None, "s", "end time (default: from the prediction)"),
+        "end_rotations": (_NUMBER, None, "", "end time in drum rotations"),
+        "solver": ((str,), "stiff", "", "stiff, or a py-pde solver name"),
+        "rtol": (_NUMBER, 1e-6, "", "relative tolerance of the stiff solver"),
+        "atol": (_NUMBER, 1e-9, "", "absolute tolerance of the stiff solver"),
+        "dt": (_NUMBER, None, "s", "time step of fixed-step solvers"),
+        "seed": ((int,), 0, "", "seed of the initial noise"),
+    },
+    "output": {
+        "file": ((str,), "run.h5", "", "run file, relative to the output directory"),
+        "frames": ((int,), 200, "", "stored frames"),
+        "spacing": ((str,), "linear", "", "linear or log spacing of the frames in time"),
+        "pictures": ((bool,), True, "", "write kymograph.png and profiles.png"),
+        "progress": ((bool,), True, "", "show a progress bar"),
+        "live": ((bool,), False, "", "print the band count at every frame"),
+        "steady_time": (_NUMBER, None, "s", "stop when the band count is unchanged this long"),
+        "target_count": ((int,), None, "", "stop when the band count reaches this"),
+        "min_band_width": (_NUMBER, None, "m", "narrowest band counted (default l / 2)"),
+    },
     "coefficient": {
         "order": ((int,), 1, "", "1 (eqs. A.23, A.31) or 2 (A.37, A.38)"),
         "flux_reading": ((str,), "clipped", "", "clipped, both-flow or unclipped (Newton)"),
@@ -473,6 +503,74 @@ def _material_from(section: dict) -> Material:
     return Material(**values)
 
 
+INITIAL_KINDS = ("noise", "end-wall", "multispecies")
+SPACINGS = ("linear", "log")
+
+
+def _check_run_sections(full: dict, species: int, length: float) -> None:
+    """Range checks of [initial], [numerics] and [output], before any computation."""
+
+    def fail(key, value, allowed):
+        raise ParameterError(key, value, allowed)
+
+    numerics, output, initial = full["numerics"], full["output"], full["initial"]
+    cells = numerics["cells"]
+    if isinstance(cells, str):
+        if cells != "auto":
+            fail("numerics.cells", cells, 'an integer >= 8 or "auto"')
+    elif cells < 8:
+        fail("numerics.cells", cells, 'an integer >= 8 or "auto"')
+    if numerics["cells_per_interface"] < 1:
+        fail("numerics.cells_per_interface", numerics["cells_per_interface"], "an integer >= 1")
+    if numerics["end_time"] is not None and numerics["end_rotations"] is not None:
+        fail("numerics.end_time", numerics["end_time"],
+             "not together with numerics.end_rotations (give one of them)")
+    for key in ("end_time", "end_rotations", "dt"):
+        value = numerics[key]
+        if value is not None and not (math.isfinite(value) and value > 0):
+            fail(f"numerics.{key}", value, "a number > 0")
+    for key in ("rtol", "atol"):
+        if not 0 < numerics[key] < 1:
+            fail(f"numerics.{key}", numerics[key], "a number in (0, 1)")
+    if numerics["seed"] < 0:
+        fail("numerics.seed", numerics["seed"], "an integer >= 0")
+    from pde.solvers.base import SolverBase
+
+    from .solver import StiffSolver  # noqa: F401 - registers "stiff"
+
+    solvers = sorted(k for k in SolverBase._subclasses if k == k.lower())
+    if numerics["solver"] not in solvers:
+        fail("numerics.solver", numerics["solver"], f"one of {', '.join(solvers)}")
+    if numerics["solver"] != "stiff" and numerics["dt"] is None:
+        fail("numerics.dt", None, f"a time step in s for the solver '{numerics['solver']}'")
+    if initial["kind"] not in INITIAL_KINDS:
+        fail("initial.kind", initial["kind"], f"one of {', '.join(INITIAL_KINDS)}")
+    if initial["kind"] == "end-wall" and species != 2:
+        fail("initial.kind", "end-wall", "noise or multispecies for more than two species")
+    if not initial["amplitude"] >= 0:
+        fail("initial.amplitude", initial["amplitude"], "a number >= 0")
+    correlation = initial["correlation_length"]
+    if correlation is not None and not correlation > 0:
+        fail("initial.correlation_length", correlation, "a length > 0 in m")
+    for key in ("interior", "wall"):
+        if not 0 <= initial[key] <= 1:
+            fail(f"initial.{key}", initial[key], "a concentration in [0, 1]")
+    if not 0 < initial["wall_width"] < length / 2:
+        fail("initial.wall_width", initial["wall_width"], f"a width in (0, {length / 2:g}) m")
+    if output["frames"] < 2:
+        fail("output.frames", output["frames"], "an integer >= 2")
+    if output["spacing"] not in SPACINGS:
+        fail("output.spacing", output["spacing"], "linear or log")
+    if not output["file"].endswith((".h5", ".hdf5")):
+        fail("output.file", output["file"], "a file name ending in .h5")
+    for key in ("steady_time", "min_band_width"):
+        value = output[key]
+        if value is not None and not value >= 0:
+            fail(f"output.{key}", value, "a number >= 0")
+    if output["target_count"] is not None and output["target_count"] < 1:
+        fail("output.target_count", output["target_count"], "an integer >= 1")
+
+
 def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
     """Validate a raw scene dict and build the scene.
 
@@ -491,6 +589,7 @@ def scene_from_dict(data: dict, *, text: str = "", source: str = "") -> Scene:
     mixture = Mixture(Species(**item) for item in full["species"])
     surface = SurfaceSettings(**full["surface"])
     model = ModelSettings(**full["model"])
+    _check_run_sections(full, len(mixture.species), drum.length)
     coefficient_keys = dict(full["coefficient"])
     composition_dependence = coefficient_keys.pop("composition_dependence")
     coefficient = CoefficientSettings(rtol=surface.rtol, **coefficient_keys)

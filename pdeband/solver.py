@@ -44,6 +44,10 @@ class StiffSolver(SolverBase):
         rtol: Relative tolerance of the integrator.
         atol: Absolute tolerance (concentrations are of order one).
         max_step: Largest time step in s.
+        continuous: Keep one integrator across tracker interrupts (fastest). With
+            ``False`` the integrator restarts at every interrupt, so that a run
+            stopped at an interrupt and resumed from its state repeats the
+            uninterrupted run exactly.
         backend: py-pde backend of the right-hand side (default numba).
     """
 
@@ -56,6 +60,7 @@ class StiffSolver(SolverBase):
         rtol: float = 1e-6,
         atol: float = 1e-9,
         max_step: float = math.inf,
+        continuous: bool = True,
         backend: str = "numba",
     ):
         super().__init__(pde, backend=backend)
@@ -67,6 +72,7 @@ class StiffSolver(SolverBase):
         self.rtol = rtol
         self.atol = atol
         self.max_step = max_step
+        self.continuous = continuous
 
     def _bandwidth(self, fields: int) -> int:
         radius = 2 if any(t.potential == "lap_mubar" for t in self.pde.terms) else 1
@@ -122,7 +128,7 @@ class StiffSolver(SolverBase):
             y_now = to_vector(field.data)
             solver = integrator["solver"]
             fresh = (
-                solver is None or integrator["t"] != t_start
+                solver is None or not self.continuous or integrator["t"] != t_start
                 or not np.array_equal(integrator["y"], y_now)
                 or not extend(solver, t_end)
             )

@@ -1,7 +1,8 @@
-"""Tests of pdeband.plotting: headless pictures of free surfaces."""
+"""Tests of pdeband.plotting: headless pictures of free surfaces and of runs."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
@@ -11,10 +12,20 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
-from pdeband import BagnoldSurface, Drum, Material, NewtonSurface, Operation, ParameterError
-from pdeband.plotting import plot_free_surfaces
+from pdeband import (
+    BagnoldSurface,
+    Drum,
+    Material,
+    NewtonSurface,
+    Operation,
+    ParameterError,
+    PdebandError,
+)
+from pdeband.bands import count_bands
+from pdeband.plotting import plot_band_count, plot_free_surfaces, plot_kymograph, plot_profiles
 
 ROOT = Path(__file__).resolve().parents[1]
 DRUM = Drum(0.15, 0.285, 0.63)
@@ -133,3 +144,281 @@ def test_import_does_not_load_pyplot():
         [sys.executable, "-c", code], env=env, capture_output=True, timeout=60
     )
     assert result.returncode == 0, result.stderr.decode()
+
+
+# --- pictures of a run ------------------------------------------------------------------
+
+SPECIES = ("low", "high")
+
+
+@pytest.fixture(scope="module")
+def run_file(tmp_path_factory):
+    """A two-species run of 50 frames over 1e5 s, bands from about 3e4 s (1 s to make)."""
+    import pde
+
+    from pdeband.initial import uniform_with_noise
+    from pdeband.pdes import BinarySegregationPDE
+    from pdeband.storage import create_run_storage
+
+    path = tmp_path_factory.mktemp("run") / "run.h5"
+    grid = pde.CartesianGrid([[0, 0.285]], 128)
+    state = uniform_with_noise(grid, [0.5, 0.5], amplitude=1e-3, correlation_length=0.005,
+                               seed=1)
+    storage = create_run_storage(path, {"species": list(SPECIES), "frictions": [0.51, 0.61]})
+    eq = BinarySegregationPDE((0.51, 0.61), segregation_strength=2.1e-5)
+    eq.solve(state, t_range=1e5, solver="stiff", tracker=[storage.tracker(2e3)])
+    return path
+
+
+@pytest.fixture(scope="module")
+def run(run_file):
+    from pdeband.storage import read_run
+
+    return read_run(run_file)
+
+
+def _ternary_arrays(frames: int = 6, cells: int = 60) -> dict:
+    """Synthetic three-species frames: bands 3 2 1 2 3 ... sharpening with time."""
+    z = (np.arange(cells) + 0.5) * 0.285 / cells
+    times = np.linspace(0.0, 5e4, frames)
+    phase = np.cos(2 * np.pi * z / 0.06)
+    growth = np.linspace(0.0, 1.0, frames)[:, None]
+    c1 = 1 / 3 + growth * 0.6 * np.clip(phase, 0, None) - growth * 0.3 * np.clip(-phase, 0, None)
+    c3 = 1 / 3 + growth * 0.6 * np.clip(-phase, 0, None) - growth * 0.3 * np.clip(phase, 0, None)
+    c = np.stack([c1, 1 - c1 - c3, c3], axis=1)
+    return {"frame_times": times, "z": z, "concentrations": c, "names": ["a", "b", "c"]}
+
+
+def _plot_area(path: Path, ax) -> np.ndarray:
+    """The RGB pixels inside ``ax`` (a few pixels in from its frame) of a saved figure."""
+    image = mpimg.imread(path)[..., :3]
+    height, width = image.shape[:2]
+    box = ax.get_position()
+    top, bottom = int((1 - box.y1) * height) + 3, int((1 - box.y0) * height) - 3
+    left, right = int(box.x0 * width) + 3, int(box.x1 * width) - 3
+    return image[top:bottom, left:right]
+
+
+def _fraction_near(pixels: np.ndarray, color) -> float:
+    """Fraction of pixels within a small distance of ``color``."""
+    return float(np.mean(np.all(np.abs(pixels - np.array(to_rgb(color))) < 0.03, axis=-1)))
+
+
+def test_kymograph_dominant_png_shows_both_species(tmp_path, run):
+    fig = plot_kymograph(run)
+    assert isinstance(fig, Figure)
+    path = tmp_path / "kymograph.png"
+    fig.savefig(path, dpi=60)
+    ink, spread = _ink_statistics(path)
+    assert ink > 0.5 and spread > 0.05
+    ax = fig.axes[0]
+    area = _plot_area(path, ax)
+    colors = {tuple(np.round(p, 2)) for p in area.reshape(-1, 3)}
+    assert len(colors) >= 2
+    blue, orange = _fraction_near(area, "tab:blue"), _fraction_near(area, "tab:orange")
+    assert blue > 0.2 and orange > 0.2 and blue + orange > 0.95
+    assert ax.get_xlabel() == "z [cm]" and ax.get_ylabel() == "t [s]"
+    assert ax.get_xlim() == pytest.approx((0.0, 28.5))
+    assert ax.get_ylim() == pytest.approx((run.times[0], run.times[-1]))
+    colorbar_labels = [t.get_text() for t in fig.axes[1].get_yticklabels()]
+    assert colorbar_labels == list(SPECIES)
+
+
+def test_kymograph_rows_are_dominant_species(run):
+    ax = plot_kymograph(run).axes[0]
+    (mesh,) = ax.collections
+    values = np.asarray(mesh.get_array()).reshape(len(run.times), len(run.z))
+    np.testing.assert_array_equal(values, np.argmax(run.concentrations, axis=1))
+
+
+def test_kymograph_continuous_by_name(tmp_path, run):
+    fig = plot_kymograph(run, mode="continuous", species="high", cmap="Greys")
+    ax, colorbar = fig.axes
+    (mesh,) = ax.collections
+    values = np.asarray(mesh.get_array()).reshape(len(run.times), len(run.z))
+    np.testing.assert_allclose(values, run.concentrations[:, 1])
+    assert mesh.norm.vmin == 0 and mesh.norm.vmax == 1
+    assert colorbar.get_ylabel() == "concentration of high"
+    path = tmp_path / "continuous.png"
+    fig.savefig(path, dpi=60)
+    ink, spread = _ink_statistics(path)
+    assert ink > 0.3 and spread > 0.05
+    # the bands are black and white late, the mixture grey early
+    area = _plot_area(path, ax)
+    assert area[: area.shape[0] // 4].std() > 0.3  # top rows: late times
+    assert area[-area.shape[0] // 4 :].std() < 0.1  # bottom rows: the mixture
+
+
+def test_kymograph_log_time(tmp_path, run, run_file):
+    fig = plot_kymograph(run_file, time_scale="log")  # a path works as well
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "log"
+    low, high = ax.get_ylim()
+    assert low == pytest.approx(run.times[1]) and high == pytest.approx(run.times[-1])
+    (mesh,) = ax.collections
+    assert np.asarray(mesh.get_array()).size == (len(run.times) - 1) * len(run.z)
+    path = tmp_path / "log.png"
+    fig.savefig(path, dpi=60)
+    ink, spread = _ink_statistics(path)
+    assert ink > 0.5 and spread > 0.05
+    area = _plot_area(path, ax)
+    assert _fraction_near(area, "tab:blue") > 0.2 and _fraction_near(area, "tab:orange") > 0.2
+
+
+def test_kymograph_into_given_axes_and_explicit_arrays():
+    arrays = _ternary_arrays()
+    fig = Figure()
+    ax = fig.add_subplot()
+    assert plot_kymograph(**arrays, ax=ax) is fig
+    assert len(fig.axes) == 2  # the axes and the colorbar
+    values = np.asarray(ax.collections[0].get_array())
+    assert set(np.unique(values)) == {0, 1, 2}
+    # two species as (frames, cells): the first species, the second is 1 - C
+    binary = plot_kymograph(
+        frame_times=arrays["frame_times"], z=arrays["z"],
+        concentrations=arrays["concentrations"][:, 0], mode="continuous", species=1,
+    )
+    np.testing.assert_allclose(
+        np.asarray(binary.axes[0].collections[0].get_array()).ravel(),
+        (1 - arrays["concentrations"][:, 0]).ravel(),
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"mode": "stripes"}, {"time_scale": "loglog"}, {"mode": "continuous", "species": 5},
+     {"mode": "continuous", "species": "medium"}, {"cmap": "no-such-map"}],
+)
+def test_kymograph_bad_arguments(run, kwargs):
+    with pytest.raises(ParameterError):
+        plot_kymograph(run, **kwargs)
+
+
+def test_run_or_arrays_not_both_nor_neither(run):
+    arrays = _ternary_arrays()
+    with pytest.raises(PdebandError, match="not both"):
+        plot_kymograph(run, z=arrays["z"])
+    with pytest.raises(PdebandError, match="missing: concentrations"):
+        plot_profiles(frame_times=arrays["frame_times"], z=arrays["z"])
+    with pytest.raises(ParameterError, match="summing to 1"):
+        plot_profiles(**{**arrays, "concentrations": arrays["concentrations"][:, :2]})
+    with pytest.raises(ParameterError, match="concentrations"):
+        plot_profiles(**{**arrays, "z": arrays["z"][:-1]})
+    with pytest.raises(ParameterError, match="frame_times"):
+        plot_profiles(**{**arrays, "frame_times": arrays["frame_times"][::-1]})
+    with pytest.raises(ParameterError, match="names"):
+        plot_profiles(**{**arrays, "names": ["a", "b"]})
+    with pytest.raises(ParameterError, match="run"):
+        plot_profiles(42)
+    with pytest.raises(PdebandError, match="t > 0"):
+        plot_kymograph(frame_times=[0.0], z=arrays["z"],
+                       concentrations=arrays["concentrations"][:1], time_scale="log")
+
+
+def test_profiles_default_last_frame(tmp_path, run):
+    fig = plot_profiles(run)
+    ax = fig.axes[0]
+    assert len(ax.lines) == 2
+    for i, line in enumerate(ax.lines):
+        np.testing.assert_allclose(line.get_ydata(), run.concentrations[-1, i])
+        np.testing.assert_allclose(line.get_xdata(), 100 * run.z)
+    assert ax.lines[0].get_color() != ax.lines[1].get_color()
+    legend = ax.get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == list(SPECIES)
+    assert legend.get_title().get_text() == f"t = {run.times[-1]:.3g} s"
+    path = tmp_path / "profiles.png"
+    fig.savefig(path, dpi=60)
+    ink, spread = _ink_statistics(path)
+    assert ink > 0.02 and spread > 0
+
+
+def test_profiles_at_nearest_frames(tmp_path, run):
+    fig = plot_profiles(run, [2.1e4, 3.4e4, 1e9, 1e9])  # 1e9: the last frame, once
+    ax = fig.axes[0]
+    frames = [int(np.argmin(np.abs(run.times - t))) for t in (2.1e4, 3.4e4)] + [49]
+    assert len(ax.lines) == 2 * len(frames)
+    for k, frame in enumerate(frames):
+        for i in range(2):
+            line = ax.lines[2 * k + i]
+            np.testing.assert_allclose(line.get_ydata(), run.concentrations[frame, i])
+        assert ax.lines[2 * k].get_linestyle() == ax.lines[2 * k + 1].get_linestyle()
+    styles = {ax.lines[2 * k].get_linestyle() for k in range(len(frames))}
+    assert len(styles) == len(frames)
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts[:2] == list(SPECIES) and texts[2] == f"t = {run.times[frames[0]]:.3g} s"
+    path = tmp_path / "profiles_times.png"
+    fig.savefig(path, dpi=60)
+    ink, _ = _ink_statistics(path)
+    assert ink > 0.03
+
+
+def test_profiles_three_species(tmp_path):
+    arrays = _ternary_arrays()
+    fig = plot_profiles(**arrays, times=[0.0, 5e4])
+    ax = fig.axes[0]
+    assert len(ax.lines) == 6
+    assert len({line.get_color() for line in ax.lines[:3]}) == 3
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == ["a", "b", "c", "t = 0 s", "t = 5e+04 s"]
+    path = tmp_path / "ternary.png"
+    fig.savefig(path, dpi=60)
+    assert _ink_statistics(path)[0] > 0.02
+    with pytest.raises(ParameterError):
+        plot_profiles(**arrays, times=[float("nan")])
+
+
+class _PowerLaw:
+    law = "power law, n ~ t^-0.2"
+
+    def predict(self, t):
+        return 20.0 * (np.asarray(t) / 1e4) ** -0.2
+
+
+def test_band_count_with_fit(tmp_path, run):
+    fig = plot_band_count(run, fit=_PowerLaw())
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "log"
+    data, fitted = ax.lines
+    contrast = np.ptp(run.concentrations, axis=2).max(axis=1)
+    frames = np.flatnonzero((contrast >= 0.1) & (run.times > 0))
+    assert frames.size and frames[0] > 5  # the noisy mixture is not counted
+    np.testing.assert_allclose(data.get_xdata(), run.times[frames])
+    expected = [count_bands(run.concentrations[k, :-1], run.cell_width) for k in frames]
+    np.testing.assert_allclose(data.get_ydata(), expected)
+    t_fit = np.asarray(fitted.get_xdata())
+    assert t_fit[0] == pytest.approx(run.times[frames[0]])
+    assert t_fit[-1] == pytest.approx(run.times[-1])
+    np.testing.assert_allclose(fitted.get_ydata(), _PowerLaw().predict(t_fit))
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == ["bands", "fit: power law, n ~ t^-0.2"]
+    path = tmp_path / "bands.png"
+    fig.savefig(path, dpi=60)
+    assert _ink_statistics(path)[0] > 0.02
+
+
+def test_band_count_prefers_records(run):
+    records = {"times": np.array([0.0, 1e3, 1e4, 1e5]), "count": np.array([0, 12, 9, 7]),
+               "wavelength": np.zeros(4), "purity": np.zeros(4)}
+    with_records = dataclasses.replace(run, bands=records)
+    ax = plot_band_count(with_records, min_contrast=0.0).axes[0]
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), [1e3, 1e4, 1e5])  # t > 0 on log axes
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), [12, 9, 7])
+    # the record at the frame t = 1e4 s (still mixed) is left out; 1e3 and 1e5 are no frames
+    ax = plot_band_count(with_records).axes[0]
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), [1e3, 1e5])
+    linear = plot_band_count(frame_times=[0.0, 1.0], counts=[3, 2], time_scale="linear")
+    np.testing.assert_allclose(linear.axes[0].lines[0].get_ydata(), [3, 2])
+
+
+def test_band_count_bad_arguments(run):
+    with pytest.raises(ParameterError, match="fit"):
+        plot_band_count(run, fit=object())
+    with pytest.raises(ParameterError, match="min_contrast"):
+        plot_band_count(run, min_contrast=2.0)
+    with pytest.raises(PdebandError, match="counts"):
+        plot_band_count(run, counts=[1, 2])
+    with pytest.raises(ParameterError, match="counts"):
+        plot_band_count(frame_times=[1.0, 2.0], counts=[1, 2, 3])
+    # nothing segregated yet: empty axes with a note, no error
+    quiet = plot_band_count(run, min_contrast=1.0)
+    assert not quiet.axes[0].lines

@@ -1,0 +1,108 @@
+"""
+Pictures of a run file: kymographs, profiles and the band count
+================================================================
+
+Runs two mixtures from seeded noise with the regularized model (segregation
+strength of the base case, interface length 5 mm) into pdeband run files (see
+``docs/output.md``), reads them back with :func:`pdeband.storage.read_run` and
+draws every kind of picture of :mod:`pdeband.plotting`:
+
+* two species (frictions 0.51 and 0.61, half each) over 1e5 s, a frame every
+  1000 s: bands appear after about 3e4 s;
+* three species (0.40, 0.45, 0.50, a third each) over 1e7 s, frames spaced
+  geometrically: bands within bands (3 2 1 2 3 ...) that coarsen late.
+
+Writes ``run_pictures_kymographs.png`` (dominant species and the continuous
+concentration of the two-species run, the dominant species of the three-species
+run on a log time axis), ``run_pictures_profiles.png`` (profiles at several
+times) and ``run_pictures_band_count.png`` (bands against time).
+
+Set ``PDEBAND_EXAMPLE_QUICK=1`` for short runs on coarser grids. The figures
+are written to the working directory, or to ``PDEBAND_EXAMPLE_OUTPUT``.
+"""
+
+import os
+import tempfile
+from pathlib import Path
+
+import pde
+from matplotlib.figure import Figure
+from pde.trackers.interrupts import GeometricInterrupts
+
+from pdeband.bands import count_bands
+from pdeband.initial import uniform_with_noise
+from pdeband.pdes import BinarySegregationPDE, TernarySegregationPDE
+from pdeband.plotting import plot_band_count, plot_kymograph, plot_profiles
+from pdeband.storage import create_run_storage, read_run
+
+OUTPUT = "run_pictures_kymographs.png"  # and run_pictures_profiles/_band_count.png
+QUICK = os.environ.get("PDEBAND_EXAMPLE_QUICK") == "1"
+LENGTH = 0.285  # m
+K = 2.1062e-5  # segregation strength in m^2/s
+CELLS = 96 if QUICK else 256
+MIN_WIDTH = 0.002  # m: narrower runs are not counted as bands
+BINARY = {"frictions": (0.51, 0.61), "names": ("low", "high"), "t_end": 1e5,
+          "interval": 2e3 if QUICK else 1e3}
+TERNARY = {"frictions": (0.40, 0.45, 0.50), "names": ("mu 0.40", "mu 0.45", "mu 0.50"),
+           "t_end": 1e6 if QUICK else 1e7, "interval": GeometricInterrupts(1e3, 1.25)}
+
+
+def simulate(path: Path, case: dict, pde_class) -> None:
+    """Solve one case from seeded noise into the run file ``path``."""
+    n = len(case["frictions"])
+    grid = pde.CartesianGrid([[0, LENGTH]], CELLS)
+    state = uniform_with_noise(grid, [1 / n] * n, amplitude=1e-3, correlation_length=0.005,
+                               seed=1, names=case["names"])
+    metadata = {"species": list(case["names"]), "frictions": list(case["frictions"]),
+                "model": "regularized"}
+    storage = create_run_storage(path, metadata)
+    eq = pde_class(case["frictions"], segregation_strength=K, names=case["names"])
+    eq.solve(state, t_range=case["t_end"], solver="stiff",
+             tracker=[storage.tracker(case["interval"])])
+
+
+output_dir = Path(os.environ.get("PDEBAND_EXAMPLE_OUTPUT", "."))
+output_dir.mkdir(parents=True, exist_ok=True)
+with tempfile.TemporaryDirectory() as scratch:
+    simulate(Path(scratch) / "binary.h5", BINARY, BinarySegregationPDE)
+    simulate(Path(scratch) / "ternary.h5", TERNARY, TernarySegregationPDE)
+    binary = read_run(Path(scratch) / "binary.h5")
+    ternary = read_run(Path(scratch) / "ternary.h5")
+
+for label, run in (("two species", binary), ("three species", ternary)):
+    bands = count_bands(run.concentrations[-1, :-1], run.cell_width, min_width=MIN_WIDTH)
+    print(f"{label}: {len(run.times)} frames up to t = {run.times[-1]:.3g} s, "
+          f"{len(run.z)} cells, {bands} bands at the end")
+
+# kymographs: dominant species, continuous concentration, log time
+fig = Figure(figsize=(15, 4.6), layout="constrained")
+axes = fig.subplots(1, 3)
+plot_kymograph(binary, ax=axes[0])
+axes[0].set_title("two species: dominant species")
+plot_kymograph(binary, ax=axes[1], mode="continuous", species="high")
+axes[1].set_title("two species: concentration of 'high'")
+plot_kymograph(ternary, ax=axes[2], time_scale="log")
+axes[2].set_title("three species: dominant species, log time")
+paths = [output_dir / OUTPUT]
+fig.savefig(paths[-1], dpi=100)
+
+# profiles: growth of the bands (two species), bands within bands (three species)
+fig = Figure(figsize=(11, 7.2), layout="constrained")
+axes = fig.subplots(2, 1)
+plot_profiles(binary, [2.5e4, 3.5e4, binary.times[-1]], ax=axes[0])
+plot_profiles(ternary, [2e5, ternary.times[-1]], ax=axes[1])
+paths.append(output_dir / "run_pictures_profiles.png")
+fig.savefig(paths[-1], dpi=100)
+
+# band count against time
+fig = Figure(figsize=(11, 4), layout="constrained")
+axes = fig.subplots(1, 2)
+plot_band_count(binary, ax=axes[0], min_width=MIN_WIDTH)
+axes[0].set_title("two species: the bands do not merge")
+plot_band_count(ternary, ax=axes[1], min_width=MIN_WIDTH)
+axes[1].set_title("three species: bands merge late")
+paths.append(output_dir / "run_pictures_band_count.png")
+fig.savefig(paths[-1], dpi=100)
+
+for path in paths:
+    print(f"wrote {path.resolve()}")

@@ -1,0 +1,196 @@
+"""Tests of scene compilation, runs, storage, resume and trackers."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pde
+import pytest
+
+from pdeband.errors import ParameterError
+from pdeband.initial import uniform_with_noise
+from pdeband.pdes import BinarySegregationPDE
+from pdeband.run import plan_run, resume_run, run_scene
+from pdeband.scene import list_presets, load_scene
+from pdeband.storage import read_run
+from pdeband.trackers import BandCountTracker, BoundsTracker, GuardedStorageTracker
+
+QUICK = ["output.pictures=false", "output.progress=false", "numerics.cells=128",
+         "output.frames=20"]
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    return run_scene(load_scene("demo", QUICK), out), out
+
+
+def test_every_preset_loads_and_compiles():
+    for name in list_presets():
+        if name == "thesis-base-as-printed":
+            continue  # no free surface: its error is tested in test_cli
+        plan = plan_run(load_scene(name))
+        assert plan.cells >= 64 and plan.end_time > 0
+        assert plan.pde.species_count == len(load_scene(name).mixture.species)
+
+
+def test_explain_reports_the_choices():
+    plan = plan_run(load_scene("demo"))
+    choices = dict(plan.choices)
+    assert "constant K" in choices["coefficient"]
+    assert "solved once" in choices["free surface"]
+    assert choices["fields"].startswith("1 field")
+    assert plan.cells == 256 and "per interface length" in choices["cells"]
+    assert "onset" in choices["end time"]
+    table = plan_run(load_scene("demo", ["coefficient.composition_dependence=true"]))
+    assert "D(C) table" in dict(table.choices)["coefficient"]
+    assert table.pde.composition_table is not None
+    second = plan_run(load_scene("demo", ['model.variant="thesis-second-order"']))
+    assert "D(g) table" in dict(second.choices)["coefficient"]
+    assert second.pde.gradient_table is not None and second.pde.grid_dependent
+    ternary = plan_run(load_scene("ternary"))
+    assert ternary.pde.species_count == 3 and dict(ternary.choices)["fields"].startswith("2")
+
+
+def test_demo_run_summary(demo_run):
+    summary, out = demo_run
+    for key in ("run_file", "model", "grid_dependent", "cells", "band_count", "bands_final",
+                "wavelength_m", "conservation_error", "min_concentration",
+                "max_concentration", "wall_time_s"):
+        assert key in summary
+    assert summary["model"] == "regularized" and summary["grid_dependent"] is False
+    assert summary["cells"] == 128 and summary["frames"] == 20
+    assert summary["bands_final"] >= 6  # bands formed (prediction: 9.9)
+    assert summary["conservation_error"] < 1e-12
+    assert 0 <= summary["min_concentration"] < 0.05 and 0.95 < summary["max_concentration"] <= 1
+    assert json.loads((out / "summary.json").read_text())["run_file"] == summary["run_file"]
+
+
+def test_run_file_layout(demo_run):
+    summary, _ = demo_run
+    with h5py.File(summary["run_file"], "r") as f:
+        assert f["data"].shape == (20, 128) and f["times"].shape == (20,)
+        metadata = json.loads(f.attrs["pdeband"])
+        assert metadata["model"] == "regularized"
+        assert "Derivative" in next(iter(metadata["equations"].values()))
+        assert "[drum]" in metadata["scene"] and metadata["py_pde_version"]
+        assert f["pdeband/bands/count"].shape == (20,)
+        assert json.loads(f["pdeband/events"].attrs["stop_reason"]) == "Reached final time"
+    run = read_run(summary["run_file"])
+    assert run.concentrations.shape == (20, 2, 128)
+    assert np.allclose(run.concentrations.sum(axis=1), 1)
+    # the stored scene loads back
+    assert load_scene_text(metadata["scene"]).name == "demo"
+
+
+def load_scene_text(text: str):
+    import tomllib
+
+    from pdeband.scene import scene_from_dict
+
+    return scene_from_dict(tomllib.loads(text))
+
+
+def test_resume_equals_uninterrupted_run(demo_run, tmp_path):
+    summary, _ = demo_run
+    cut = tmp_path / "run.h5"
+    cut.write_bytes(Path(summary["run_file"]).read_bytes())
+    with h5py.File(cut, "a") as f:  # what a kill after 8 frames leaves
+        for name in ("data", "times"):
+            f[name].resize((8, *f[name].shape[1:]))
+        f.attrs["data_length"] = json.dumps(8)
+        for name in f["pdeband/bands"]:
+            f["pdeband/bands"][name].resize((8,))
+    resumed = resume_run(cut)
+    full, again = read_run(summary["run_file"]), read_run(cut)
+    assert len(again.times) == 20 and np.allclose(again.times, full.times, rtol=1e-14)
+    assert np.max(np.abs(again.concentrations[-1] - full.concentrations[-1])) < 1e-12
+    assert resumed["bands_final"] == summary["bands_final"]
+
+
+def test_killed_process_leaves_a_readable_file(tmp_path):
+    """SIGKILL mid-run: the file opens and holds every frame written so far."""
+    out = tmp_path / "killed"
+    code = (
+        "from pdeband.run import run_scene; from pdeband.scene import load_scene; "
+        f"run_scene(load_scene('coarsening', {QUICK[:3] + ['output.frames=400']!r}), {str(out)!r})"
+    )
+    process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    run_file = out / "run.h5"
+    deadline = time.time() + 120
+    frames = 0
+    while time.time() < deadline and process.poll() is None:
+        time.sleep(0.2)
+        try:
+            frames = len(read_run(run_file).times)
+        except (OSError, ParameterError, KeyError):
+            frames = 0
+        if frames >= 5:
+            break
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert frames >= 5, "the run did not write frames in time"
+    run = read_run(run_file)
+    assert len(run.times) >= frames
+    assert np.all(np.isfinite(run.concentrations))
+    with pde.FileStorage(run_file) as storage:  # py-pde reads it too
+        assert len(storage) == len(run.times)
+
+
+def test_bounds_tracker_stops_and_keeps_the_last_good_state():
+    grid = pde.CartesianGrid([[0, 0.285]], 64)
+    state = uniform_with_noise(grid, [0.5, 0.5], amplitude=1e-3, correlation_length=0.005)
+    eq = BinarySegregationPDE((0.51, 0.61), segregation_strength=2.1e-5,
+                              model="thesis-first-order", face_mobility="arithmetic")
+    bounds = BoundsTracker(1.0, tolerance=0.0)
+    eq.solve(state, t_range=2e4, solver="stiff", tracker=[bounds])
+    assert bounds.stop_reason is not None and "left [0, 1]" in bounds.stop_reason
+    assert eq.diagnostics["controller"]["stop_reason"] == bounds.stop_reason
+    good = bounds.last_good_state.data
+    assert good.min() >= 0 and good.max() <= 1
+    assert bounds.last_good_time < 2e4
+
+
+def test_band_tracker_stops_at_a_steady_state():
+    grid = pde.CartesianGrid([[0, 0.285]], 128)
+    state = uniform_with_noise(grid, [0.5, 0.5], amplitude=1e-3, correlation_length=0.005)
+    eq = BinarySegregationPDE((0.51, 0.61), segregation_strength=2.1e-5)
+    tracker = BandCountTracker(2e3, min_width=0.0025, steady_time=2e4)
+    eq.solve(state, t_range=1e6, solver="stiff", tracker=[tracker])
+    assert tracker.stop_reason.startswith("steady band state")
+    assert tracker.times[-1] < 2e5
+    assert tracker.counts[-1] == tracker.counts[-2] > 1
+
+
+def test_nan_is_never_stored(tmp_path):
+    """A blow-up stops the run with a reason before the storage sees it."""
+    from pdeband.storage import create_run_storage
+
+    grid = pde.CartesianGrid([[0, 1]], 8)
+    state = pde.ScalarField(grid, 1.0)
+    blow_up = pde.PDE({"c": "c**2"})  # c = 1 / (1 - t): infinite at t = 1
+    storage = create_run_storage(tmp_path / "run.h5", {"species": ["c", "rest"]})
+    bounds = BoundsTracker(0.05, tolerance=1e300, conservation_tolerance=1e300)
+    blow_up.solve(state, t_range=2.0, dt=0.01, solver="euler", adaptive=False,
+                  tracker=[bounds, GuardedStorageTracker(storage, 0.05, bounds)])
+    assert "non-finite" in bounds.stop_reason
+    run = read_run(tmp_path / "run.h5")
+    assert len(run.times) >= 10 and np.all(np.isfinite(run.concentrations))
+    assert bounds.last_good_time == pytest.approx(run.times[-1])
+
+
+def test_thesis_excursions_are_reported(tmp_path):
+    scene = load_scene("demo", [*QUICK, 'model.variant="thesis-first-order"',
+                                'model.face_mobility="arithmetic"', "numerics.end_time=1e5"])
+    summary = run_scene(scene, tmp_path)
+    assert summary["grid_dependent"] is True
+    assert summary["min_concentration"] < 0 or summary["max_concentration"] > 1

@@ -40,7 +40,7 @@ import pde
 import scipy.fft
 
 from .errors import ParameterError
-from .parameters import Mixture
+from .parameters import Mixture, _check_range
 
 DEFAULT_TOLERANCE = 1e-12
 """Allowed excursion of a concentration outside [0, 1] and of their sum from one."""
@@ -118,25 +118,7 @@ def _check_species_count(n: object) -> int:
     return int(n)
 
 
-def _check_number(
-    name: str, value: object, *, low: float, high: float = math.inf,
-    closed_low: bool = True, closed_high: bool = True,
-) -> float:
-    """Return ``value`` as float, raising unless it is finite and within the bounds."""
-    left = "[" if closed_low else "("
-    right = "]" if closed_high else ")"
-    allowed = f"a finite number in {left}{low:g}, {high:g}{right}"
-    if isinstance(value, bool):
-        raise ParameterError(name, value, allowed)
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, allowed) from None
-    above = number >= low if closed_low else number > low
-    below = number <= high if closed_high else number < high
-    if not (math.isfinite(number) and above and below):
-        raise ParameterError(name, value, allowed)
-    return number
+_check_number = _check_range  # finite, within bounds, not a bool
 
 
 def _where(index: int, positions: np.ndarray | None) -> str:

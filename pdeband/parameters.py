@@ -46,12 +46,15 @@ def _check_positive(name: str, value: float) -> float:
 
 
 def _check_range(
-    name: str, value: float, low: float, high: float, *, closed_low: bool, closed_high: bool
+    name: str, value: float, low: float, high: float = math.inf, *, closed_low: bool = True,
+    closed_high: bool = True,
 ) -> float:
-    """Return ``value`` as float, raising if it lies outside the given interval."""
+    """Return ``value`` as float, raising unless it is finite and within the interval."""
     left = "[" if closed_low else "("
     right = "]" if closed_high else ")"
-    allowed = f"a number in {left}{low:g}, {high:g}{right}"
+    allowed = f"a finite number in {left}{low:g}, {high:g}{right}"
+    if isinstance(value, bool):
+        raise ParameterError(name, value, allowed)
     try:
         number = float(value)
     except (TypeError, ValueError):

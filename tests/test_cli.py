@@ -139,3 +139,55 @@ def test_coefficient_second_order_text(capsys):
 def test_coefficient_bad_reading_exits_2(capsys):
     assert main(["coefficient", "--set", "coefficient.flux_reading=sqrt"]) == 2
     assert "coefficient.flux_reading" in capsys.readouterr().err
+
+
+BAD_RUN_SCENES = [
+    ("unknown key", ["numerics.cels=64"], "numerics.cels"),
+    ("unknown section", ["solver.rtol=1e-3"], "[solver]"),
+    ("wrong unit", ['drum.radius="15 cm"'], "drum.radius"),
+    ("negative cells", ["numerics.cells=-4"], "numerics.cells"),
+    ("cells as a word", ['numerics.cells="many"'], "numerics.cells"),
+    ("fractions not summing to one", ["species.0.fraction=0.3"], "species.fraction"),
+    ("negative end time", ["numerics.end_time=-1"], "numerics.end_time"),
+    ("both end times", ["numerics.end_time=10", "numerics.end_rotations=3"], "numerics.end_time"),
+    ("unknown solver", ['numerics.solver="magic"'], "numerics.solver"),
+    ("explicit solver without dt", ['numerics.solver="euler"'], "numerics.dt"),
+    ("unknown initial kind", ['initial.kind="stripes"'], "initial.kind"),
+    ("concentration above one", ["initial.wall=1.5"], "initial.wall"),
+    ("one frame", ["output.frames=1"], "output.frames"),
+    ("bad spacing", ['output.spacing="cubic"'], "output.spacing"),
+    ("not an HDF5 name", ['output.file="run.txt"'], "output.file"),
+    ("unknown variant", ['model.variant="fourth-order"'], "model.variant"),
+    ("negative self-diffusivity", ["model.self_diffusivity=-1e-8"], "model.self_diffusivity"),
+    ("boolean as number", ["output.pictures=3"], "output.pictures"),
+    ("solid fraction past packing", ["material.solid_fraction=0.7"], "material.solid_fraction"),
+    ("fill of one", ["operation.fill=1.0"], "operation.fill"),
+]
+
+
+@pytest.mark.parametrize(("case", "overrides", "key"), BAD_RUN_SCENES,
+                         ids=[c[0] for c in BAD_RUN_SCENES])
+def test_bad_scenes_exit_2_with_one_line(case, overrides, key, capsys, tmp_path):
+    arguments = ["run", "--out", str(tmp_path)]
+    for assignment in overrides:
+        arguments += ["--set", assignment]
+    assert main(arguments) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0]
+    assert not (tmp_path / "run.h5").exists()  # raised before any computation
+
+
+def test_three_species_fractions_must_sum_to_one(tmp_path, capsys):
+    assert main(["run", "ternary", "--out", str(tmp_path), "--set", "species.0.fraction=0.5"]) == 2
+    assert "species.fraction" in capsys.readouterr().err
+
+
+def test_run_and_explain_json(tmp_path, capsys):
+    assert main(["explain", "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    assert plan["model"] == "regularized" and plan["cells"] == 256
+    assert main(["run", "--out", str(tmp_path), "--json", "--set", "numerics.cells=64",
+                 "--set", "output.frames=10"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["cells"] == 64 and (tmp_path / "kymograph.png").exists()
+    assert (tmp_path / "profiles.png").exists()

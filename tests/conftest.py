@@ -1,0 +1,27 @@
+"""Shared fixtures: one stored two-species run for the picture and movie tests."""
+
+from __future__ import annotations
+
+import pytest
+
+RUN_SPECIES = ("low", "high")
+RUN_FRAMES = 50
+
+
+@pytest.fixture(scope="session")
+def run_file(tmp_path_factory):
+    """A two-species run of 50 frames over 1e5 s, bands from about 3e4 s (1 s to make)."""
+    import pde
+
+    from pdeband.initial import uniform_with_noise
+    from pdeband.pdes import BinarySegregationPDE
+    from pdeband.storage import create_run_storage
+
+    path = tmp_path_factory.mktemp("run") / "run.h5"
+    grid = pde.CartesianGrid([[0, 0.285]], 128)
+    state = uniform_with_noise(grid, [0.5, 0.5], amplitude=1e-3, correlation_length=0.005,
+                               seed=1)
+    storage = create_run_storage(path, {"species": list(RUN_SPECIES), "frictions": [0.51, 0.61]})
+    eq = BinarySegregationPDE((0.51, 0.61), segregation_strength=2.1e-5)
+    eq.solve(state, t_range=1e5, solver="stiff", tracker=[storage.tracker(2e3)])
+    return path

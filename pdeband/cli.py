@@ -17,6 +17,9 @@ Subcommands:
 * ``pdeband resume RUN.h5 [--end-time T] [--json]``: continue a stored run.
 * ``pdeband movie RUN.h5 OUT.mp4``: render a stored run as a movie.
 * ``pdeband scenes``: list the shipped presets.
+* ``pdeband sweep SWEEP.toml [--scheduler ADDRESS] [--workers N] [--out DIR]
+  [--retry-failed] [--plot FILE] [--json]``: run a parameter sweep on
+  dask.distributed into one run per point and a table ``summary.h5``.
 
 Errors caused by input exit with status 2 and one line on stderr.
 """
@@ -360,6 +363,26 @@ def _movie(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import format_result, load_sweep, plot_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    out = args.out or f"pdeband-sweep-{sweep.name}"
+    result = run_sweep(sweep, out, scheduler=args.scheduler, workers=args.workers,
+                       retry_failed=args.retry_failed, progress=not args.json)
+    summary = result.to_dict()
+    if args.plot:
+        plot_sweep(result).savefig(args.plot, dpi=120)
+        summary["plot"] = args.plot
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(format_result(result))
+    if args.plot:
+        print(f"picture        {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pdeband`` command.
 
@@ -447,6 +470,29 @@ def build_parser() -> argparse.ArgumentParser:
         help="at most N movie frames, evenly spaced over the stored frames (default: all)",
     )
     movie.set_defaults(handler=_movie)
+
+    sweep = sub.add_parser(
+        "sweep", help="run a parameter sweep on dask.distributed",
+        description="Run every point of a sweep (a sweep TOML file or a preset of "
+        "pdeband/scenes/sweeps: fig-5-12, table-4-1, table-5-1) into OUT/points/<index>-<slug>/ "
+        "and write the table OUT/summary.h5. Points run on a local dask cluster unless "
+        "--scheduler names one; finished points are skipped on a rerun. Needs the distributed "
+        'extra: python3 -m pip install "pdeband[distributed]".',
+    )
+    sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file or sweep preset name")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="dask scheduler address, e.g. tcp://host:8786 (default: a local "
+                       "cluster)")
+    sweep.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local workers (default: one per CPU, at most one per point); "
+                       "with --scheduler: wait for N workers")
+    sweep.add_argument("--out", default=None, metavar="DIR",
+                       help="output directory (default: pdeband-sweep-<name>)")
+    sweep.add_argument("--retry-failed", action="store_true",
+                       help="run points that failed in an earlier call again")
+    sweep.add_argument("--plot", metavar="FILE", help="draw the band counts into FILE (PNG, PDF)")
+    sweep.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    sweep.set_defaults(handler=_sweep)
     return parser
 
 

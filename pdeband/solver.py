@@ -7,7 +7,11 @@ steps. :class:`StiffSolver` integrates the method-of-lines system with
 LSODA (variable-order BDF/Adams with automatic stiffness switching) and a
 banded Jacobian: the unknowns are ordered cell by cell (all species of cell 0,
 then cell 1, ...), so the Jacobian of the five-cell stencil is banded with
-``3 (n - 1) - 1`` diagonals on either side.
+``3 (n - 1) - 1`` diagonals on either side. By default the Jacobian is the
+exact one compiled with the kernel
+(:meth:`~pdeband.pdes.SegregationPDE.make_jacobian`); with
+``jacobian="finite-difference"`` LSODA builds it from differences of the
+right-hand side (``2 band + 1`` extra evaluations per Jacobian).
 
 It is registered with py-pde under the name ``"stiff"``, so that
 ``eq.solve(state, t_range, solver="stiff")``, trackers and storage work
@@ -49,9 +53,17 @@ class StiffSolver(SolverBase):
             stopped at an interrupt and resumed from its state repeats the
             uninterrupted run exactly.
         backend: py-pde backend of the right-hand side (default numba).
+        jacobian: ``"analytic"`` (default; the exact banded Jacobian of the
+            PDE's ``make_jacobian``) or ``"finite-difference"`` (LSODA's own).
+            ``info["jacobian"]`` records which one was used.
+
+    ``info`` also holds ``steps``, ``rhs_evaluations`` (including those of
+    finite-difference Jacobians) and ``jacobian_evaluations``, summed over
+    restarts of the integrator.
     """
 
     name = "stiff"
+    jacobians = ("analytic", "finite-difference")
 
     def __init__(
         self,
@@ -62,6 +74,7 @@ class StiffSolver(SolverBase):
         max_step: float = math.inf,
         continuous: bool = True,
         backend: str = "numba",
+        jacobian: str = "analytic",
     ):
         super().__init__(pde, backend=backend)
         for name, value in (("solver.rtol", rtol), ("solver.atol", atol)):
@@ -69,12 +82,20 @@ class StiffSolver(SolverBase):
                 raise ParameterError(name, value, "a number in (0, 1)")
         if not max_step > 0:
             raise ParameterError("solver.max_step", max_step, "a number > 0 in s")
+        if jacobian not in self.jacobians:
+            raise ParameterError("solver.jacobian", jacobian, "analytic or finite-difference")
+        if jacobian == "analytic" and not hasattr(pde, "make_jacobian"):
+            raise ParameterError("solver.jacobian", jacobian, "finite-difference for this PDE")
+        self.jacobian = jacobian
         self.rtol = rtol
         self.atol = atol
         self.max_step = max_step
         self.continuous = continuous
 
     def _bandwidth(self, fields: int) -> int:
+        bandwidth = getattr(self.pde, "jacobian_bandwidth", None)
+        if bandwidth is not None:
+            return bandwidth
         radius = 2 if any(t.potential == "lap_mubar" for t in self.pde.terms) else 1
         return (radius + 1) * fields - 1
 
@@ -88,17 +109,34 @@ class StiffSolver(SolverBase):
         Returns:
             callable: ``stepper(state, t_start, t_end) -> t_end``.
         """
-        self._select_backend(state)
-        rhs = self.backend.make_pde_rhs(self.pde, state)
         shape = state.data.shape
         fields = 1 if len(shape) == 1 else shape[0]
         cells = shape[-1]
         band = self._bandwidth(fields)
         self.info.update(
             {"dt": dt, "steps": 0, "stochastic": False, "method": "LSODA", "band": band,
-             "rtol": self.rtol, "atol": self.atol, "jacobian_evaluations": 0}
+             "rtol": self.rtol, "atol": self.atol, "jacobian": self.jacobian,
+             "jacobian_evaluations": 0, "rhs_evaluations": 0}
         )
-        hook, self.info["post_step_data"] = self.pde.make_post_step_hook(state)
+        if self.jacobian == "analytic":
+            packed = self.pde.make_jacobian(state, band)
+
+            def jac(t, y):
+                return packed(y, t)
+        else:
+            jac = None
+        if hasattr(self.pde, "make_python_rate"):
+            # record the concentration extremes in numpy (no per-solve compilation)
+            def hook(data, t, bounds):
+                c = np.reshape(data, (fields, cells))
+                rest = 1 - c.sum(axis=0)
+                bounds[0] = min(bounds[0], c.min(), rest.min())
+                bounds[1] = max(bounds[1], c.max(), rest.max())
+                return data, bounds
+
+            self.info["post_step_data"] = np.array([np.inf, -np.inf])
+        else:
+            hook, self.info["post_step_data"] = self.pde.make_post_step_hook(state)
 
         def to_state(y):  # cell-major -> field-major
             return np.ascontiguousarray(y.reshape(cells, fields).T).reshape(shape)
@@ -106,13 +144,25 @@ class StiffSolver(SolverBase):
         def to_vector(data):
             return np.ascontiguousarray(np.reshape(data, (fields, cells)).T).ravel()
 
+        if hasattr(self.pde, "make_python_rate"):
+            # the cached kernel, called from Python: nothing compiles per solve
+            vector_rate = self.pde.make_python_rate(state)
+            self.info["backend"] = "pdeband kernel"
+        else:  # any other py-pde PDE: its backend's compiled right-hand side
+            self._select_backend(state)
+            rhs = self.backend.make_pde_rhs(self.pde, state)
+
+            def vector_rate(y, t):
+                return to_vector(rhs(to_state(y), t))
+
         def fun(t, y):
-            value = to_vector(rhs(to_state(y), t))
+            value = vector_rate(y, t)
             if not np.all(np.isfinite(value)):
                 raise NonFiniteStateError(f"non-finite evolution rate at t = {t:.6g} s")
             return value
 
-        integrator: dict = {"solver": None, "t": None, "y": None}
+        # evaluation counts of the integrators that were replaced by a restart
+        integrator: dict = {"solver": None, "t": None, "y": None, "nfev": 0, "njev": 0}
 
         def extend(solver, t_end: float) -> bool:
             """Move LSODA's stopping time (its tcrit) forward without a restart."""
@@ -135,9 +185,12 @@ class StiffSolver(SolverBase):
             if fresh:
                 # LSODA stops exactly at t_bound (itask 5), so the interrupt needs
                 # no interpolation; later interrupts move t_bound forward
+                if solver is not None:
+                    integrator["nfev"] += solver.nfev
+                    integrator["njev"] += solver.njev
                 solver = LSODA(
                     fun, t_start, y_now, t_bound=t_end, rtol=self.rtol, atol=self.atol,
-                    lband=band, uband=band, max_step=self.max_step,
+                    jac=jac, lband=band, uband=band, max_step=self.max_step,
                     first_step=None if dt is None else min(dt, t_end - t_start),
                 )
                 integrator["solver"] = solver
@@ -153,7 +206,8 @@ class StiffSolver(SolverBase):
             field.data[...] = to_state(y_end)
             _, self.info["post_step_data"] = hook(field.data, t_end, self.info["post_step_data"])
             integrator["t"], integrator["y"] = t_end, to_vector(field.data)
-            self.info["jacobian_evaluations"] = solver.njev
+            self.info["jacobian_evaluations"] = int(integrator["njev"] + solver.njev)
+            self.info["rhs_evaluations"] = int(integrator["nfev"] + solver.nfev)
             return t_end
 
         return stepper

@@ -53,6 +53,7 @@ from .kernels import (
     face_composition_symbols,
     face_gradient_symbols,
     friction_symbols,
+    jacobian_bandwidth,
     kernel_source,
     load_kernel,
 )
@@ -216,6 +217,11 @@ class SegregationPDE(PDEBase):
         return self.model != "regularized"
 
     @property
+    def jacobian_bandwidth(self) -> int:
+        """int: Lower (= upper) bandwidth of the Jacobian for unknowns ordered cell by cell."""
+        return jacobian_bandwidth(self.species_count, self.terms)
+
+    @property
     def friction_contrast(self) -> float:
         """float: Largest friction difference ``dmu``."""
         return max(self.frictions) - min(self.frictions)
@@ -376,6 +382,71 @@ class SegregationPDE(PDEBase):
             out = np.empty_like(c)
             kernel(c, mu, parameters, nodes, coefficients, dz, out)
             return out.reshape(state_data.shape)
+
+        return rate
+
+    def make_jacobian(self, state, band: int | None = None):
+        """The exact Jacobian of the rate, for unknowns ordered cell by cell.
+
+        The unknowns are ``y[j (n - 1) + i] = C_i(j)`` (all species of cell 0,
+        then cell 1, ...), and the Jacobian ``J[r, q] = d rate_r / d y_q`` is
+        returned in LAPACK's packed banded form with ``lband = uband = band``,
+        ``packed[band + r - q, q] = J[r, q]`` (what scipy's LSODA expects with
+        ``lband``/``uband``). It is compiled with the kernel (same generated
+        module, cached on disk the same way).
+
+        Args:
+            state: Example state (for the grid and the number of fields).
+            band: Bandwidth of the packed array; at least (and by default)
+                :attr:`jacobian_bandwidth`.
+
+        Returns:
+            callable: ``jac(y, t) -> packed`` with ``packed`` of shape
+            ``(2 band + 1, y.size)``.
+        """
+        self._check_state(state)
+        dz = self._grid_spacing(state)
+        minimum = self.jacobian_bandwidth
+        band = minimum if band is None else int(band)
+        if band < minimum:
+            raise ParameterError("band", band, f"at least {minimum} for this model")
+        kernel = load_kernel(self.kernel_source(), "jacobian")
+        mu, parameters, nodes, coefficients = self._kernel_arguments()
+        fields = self.species_count - 1
+
+        def jac(y, t=0.0):
+            y = np.asarray(y, dtype=float)
+            c = np.ascontiguousarray(y.reshape(-1, fields).T)
+            out = np.empty((2 * band + 1, y.size))
+            kernel(c, mu, parameters, nodes, coefficients, dz, band, out)
+            return out
+
+        return jac
+
+    def make_python_rate(self, state):
+        """``dC/dt`` on the solver's cell-major vector, called from Python.
+
+        The cached kernel is called directly, so nothing is compiled per solve
+        (py-pde's own solvers need :meth:`make_evolution_rate`, a jitted closure
+        compiled at each solve).
+
+        Args:
+            state: Example state.
+
+        Returns:
+            callable: ``rate(y, t) -> dy/dt`` for ``y[j (n - 1) + i] = C_i(j)``.
+        """
+        self._check_state(state)
+        dz = self._grid_spacing(state)
+        kernel = load_kernel(self.kernel_source())
+        mu, parameters, nodes, coefficients = self._kernel_arguments()
+        fields = self.species_count - 1
+
+        def rate(y, t=0.0):
+            c = np.ascontiguousarray(np.asarray(y, dtype=float).reshape(-1, fields).T)
+            out = np.empty_like(c)
+            kernel(c, mu, parameters, nodes, coefficients, dz, out)
+            return out.T.ravel()
 
         return rate
 

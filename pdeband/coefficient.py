@@ -47,12 +47,16 @@ The readings of the thesis that matter (see ``docs/coefficient.md``):
    CoefficientSettings
    SegregationCoefficient
    CoefficientTable
+   CoefficientCache
    layer_flux_scale
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -569,10 +573,11 @@ class SegregationCoefficient:
             CoefficientTable: The table.
         """
         n = points or self.settings.table_points
-        return CoefficientTable.adaptive(
+        key = ("D(C)", _model_key(self.model), self.frictions, self.settings, n)
+        return COEFFICIENT_CACHE.lookup(key, lambda: CoefficientTable.adaptive(
             "concentration", self.coefficient, np.linspace(0.0, 1.0, n), "identity", 1.0,
             self.settings.table_tolerance,
-        )
+        ))
 
     def gradient_scale(self, concentration: float) -> float:
         """Gradient ``g_s = 1 / (R max|y_C|)`` at which the axial slope reaches one.
@@ -609,11 +614,81 @@ class SegregationCoefficient:
             raise ParameterError("coefficient.order", self.settings.order, "2 for a D(g) table")
         n = points or self.settings.table_points
         c = self._check_concentration(concentration)
-        return CoefficientTable.adaptive(
+        key = ("D(g)", _model_key(self.model), self.frictions, self.settings, c, n, max_ratio)
+        return COEFFICIENT_CACHE.lookup(key, lambda: CoefficientTable.adaptive(
             "gradient", lambda g: self.coefficient(c, g),
             np.linspace(0.0, math.asinh(max_ratio), n), "asinh", self.gradient_scale(c),
             self.settings.table_tolerance,
-        )
+        ))
+
+
+class CoefficientCache:
+    """Process-wide memo of what the free surface gives: ``K`` and the tables.
+
+    Keys are made of frozen inputs only (the surface model's class, drum,
+    operation, material and reading; the species; the settings), so a hit
+    returns the very value the computation would give. Sweeps hand the entries
+    computed by one process to the others (:meth:`update`, :meth:`record`), so
+    that a free surface is solved once per distinct set of surface parameters.
+
+    Args:
+        size: Number of entries kept (least recently used go first).
+    """
+
+    def __init__(self, size: int = 256):
+        self.size = size
+        self.entries: OrderedDict = OrderedDict()
+        self.lock = threading.RLock()
+        self.stats = {"hits": 0, "misses": 0}
+        self._local = threading.local()
+
+    def lookup(self, key: tuple, compute):
+        """The cached value of ``key``, computed (and stored) on a miss."""
+        with self.lock:
+            found = key in self.entries
+            if found:
+                self.entries.move_to_end(key)
+                value = self.entries[key]
+                self.stats["hits"] += 1
+        if not found:
+            value = compute()
+            with self.lock:
+                self.entries[key] = value
+                self.stats["misses"] += 1
+                while len(self.entries) > self.size:
+                    self.entries.popitem(last=False)
+        record = getattr(self._local, "record", None)
+        if record is not None:
+            record[key] = value
+        return value
+
+    def update(self, entries: dict) -> None:
+        """Add entries computed elsewhere (e.g. in another process)."""
+        with self.lock:
+            self.entries.update(entries)
+
+    @contextlib.contextmanager
+    def record(self):
+        """Collect the entries looked up inside the block.
+
+        Yields:
+            dict: Key -> value of every lookup in the block.
+        """
+        previous = getattr(self._local, "record", None)
+        recorded: dict = {}
+        self._local.record = recorded
+        try:
+            yield recorded
+        finally:
+            self._local.record = previous
+
+
+COEFFICIENT_CACHE = CoefficientCache()
+"""The process-wide :class:`CoefficientCache`."""
+
+
+def _model_key(model: FreeSurfaceModel) -> tuple:
+    return (type(model).__name__, model.drum, model.operation, model.material, model.reading)
 
 
 def mixture_segregation_strength(
@@ -636,6 +711,11 @@ def mixture_segregation_strength(
         float: ``K`` in m^2/s.
     """
     settings = settings or CoefficientSettings()
+    key = ("K", _model_key(model), mixture, settings)
+    return COEFFICIENT_CACHE.lookup(key, lambda: _mixture_strength(model, mixture, settings))
+
+
+def _mixture_strength(model, mixture, settings) -> float:
     species = mixture.species
     mean = mixture.mean_friction
     total = weights = 0.0
@@ -826,6 +906,8 @@ __all__ = [
     "DIRECTIONS",
     "FLUX_READINGS",
     "SENSITIVITIES",
+    "COEFFICIENT_CACHE",
+    "CoefficientCache",
     "CoefficientSettings",
     "CoefficientTable",
     "SegregationCoefficient",

@@ -55,12 +55,10 @@ import logging
 import math
 import os
 import re
-import threading
 import time
 import tomllib
 import traceback
 import uuid
-from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
@@ -69,6 +67,7 @@ from typing import Any
 
 import numpy as np
 
+from .coefficient import COEFFICIENT_CACHE
 from .errors import ParameterError, PdebandError
 from .parametric import THESIS_BAND_TRENDS
 from .scene import SCHEMA, Scene, list_presets, load_scene, scene_from_dict
@@ -573,120 +572,30 @@ def _build_points(studies: list[Study], several: bool) -> list[SweepPoint]:
 
 # --------------------------------------------------------------------------- shared surfaces
 
-_MEMO: OrderedDict = OrderedDict()
-_MEMO_SIZE = 256
-_MEMO_LOCK = threading.RLock()
-_MEMO_STATS = {"hits": 0, "misses": 0}
-_LOCAL = threading.local()
-_INSTALLED = {"depth": 0, "originals": None}
-
-
-def _model_key(model) -> tuple:
-    return (type(model).__name__, model.drum, model.operation, model.material, model.reading)
-
-
-def _memoized(key: tuple, compute):
-    try:
-        hash(key)
-    except TypeError:  # pragma: no cover - every key is made of frozen dataclasses
-        return compute()
-    with _MEMO_LOCK:
-        found = key in _MEMO
-        if found:
-            _MEMO.move_to_end(key)
-            value = _MEMO[key]
-            _MEMO_STATS["hits"] += 1
-    if not found:
-        value = compute()
-        with _MEMO_LOCK:
-            _MEMO[key] = value
-            _MEMO_STATS["misses"] += 1
-            while len(_MEMO) > _MEMO_SIZE:
-                _MEMO.popitem(last=False)
-    record = getattr(_LOCAL, "record", None)
-    if record is not None:
-        record[key] = value
-    return value
-
-
-def _install() -> None:
-    from . import predict as predict_module
-    from .coefficient import SegregationCoefficient
-
-    original_strength = predict_module.mixture_segregation_strength
-    original_composition = SegregationCoefficient.composition_table
-    original_gradient = SegregationCoefficient.gradient_table
-
-    def strength(model, mixture, settings=None):
-        key = ("K", _model_key(model), mixture, settings)
-        return _memoized(key, lambda: original_strength(model, mixture, settings))
-
-    def composition_table(self, points=None):
-        key = ("D(C)", _model_key(self.model), self.frictions, self.settings, points)
-        return _memoized(key, lambda: original_composition(self, points))
-
-    def gradient_table(self, concentration, points=None, max_ratio=1e3):
-        key = ("D(g)", _model_key(self.model), self.frictions, self.settings,
-               float(concentration), points, max_ratio)
-        return _memoized(key, lambda: original_gradient(self, concentration, points, max_ratio))
-
-    _INSTALLED["originals"] = (original_strength, original_composition, original_gradient)
-    predict_module.mixture_segregation_strength = strength
-    SegregationCoefficient.composition_table = composition_table
-    SegregationCoefficient.gradient_table = gradient_table
-
-
-def _uninstall() -> None:
-    from . import predict as predict_module
-    from .coefficient import SegregationCoefficient
-
-    strength, composition, gradient = _INSTALLED["originals"]
-    predict_module.mixture_segregation_strength = strength
-    SegregationCoefficient.composition_table = composition
-    SegregationCoefficient.gradient_table = gradient
-    _INSTALLED["originals"] = None
-
-
 @contextlib.contextmanager
 def shared_surfaces(entries: dict | None = None, *, record: bool = False) -> Iterator[dict]:
-    """Reuse free-surface results (``K``, ``D(C)`` and ``D(g)`` tables) within a process.
+    """Reuse free-surface results (``K``, ``D(C)`` and ``D(g)`` tables) across processes.
 
-    While active, the segregation strength ``K`` of a mixture
-    (:func:`~pdeband.coefficient.mixture_segregation_strength` as
-    :func:`~pdeband.predict.model_parameters` calls it) and the tables of
-    :class:`~pdeband.coefficient.SegregationCoefficient` are looked up in a
-    process-wide memo keyed by the surface model (its class, drum, operation,
-    material and reading), the species and the coefficient settings; a miss
-    solves the surface as usual and stores the result. The results are the
-    very values the computation gives: only repeated work is skipped.
+    The results live in :data:`pdeband.coefficient.COEFFICIENT_CACHE`, keyed by
+    the surface model (its class, drum, operation, material and reading), the
+    species and the coefficient settings. This adds ``entries`` computed by
+    another process (a sweep's surface-group task) and, with ``record``,
+    collects what the block looks up, to hand to other processes.
 
     Args:
-        entries: Results computed elsewhere (by a sweep's surface-group task)
-            to add to the memo first.
+        entries: Results computed elsewhere, to add to the cache first.
         record: Collect the results looked up inside the block.
 
     Yields:
-        dict: The results looked up inside the block (empty unless ``record``),
-        to hand to other processes as ``entries``.
+        dict: The results looked up inside the block (empty unless ``record``).
     """
-    recorded: dict = {}
-    with _MEMO_LOCK:
-        if entries:
-            for key, value in entries.items():
-                _MEMO[key] = value
-        if _INSTALLED["depth"] == 0:
-            _install()
-        _INSTALLED["depth"] += 1
-    previous = getattr(_LOCAL, "record", None)
-    _LOCAL.record = recorded if record else previous
-    try:
+    if entries:
+        COEFFICIENT_CACHE.update(entries)
+    if not record:
+        yield {}
+        return
+    with COEFFICIENT_CACHE.record() as recorded:
         yield recorded
-    finally:
-        _LOCAL.record = previous
-        with _MEMO_LOCK:
-            _INSTALLED["depth"] -= 1
-            if _INSTALLED["depth"] == 0:
-                _uninstall()
 
 
 def surface_group_key(scene: Scene) -> str:
@@ -848,13 +757,13 @@ def _run_point(task: dict, shared: dict | None = None) -> dict:
               "worker": _worker_name(), "status": "done", "error": "", "error_type": ""}
     record["task_started"] = time.time()
     start = time.perf_counter()
-    misses = _MEMO_STATS["misses"]
+    misses = COEFFICIENT_CACHE.stats["misses"]
     try:
         scene = _scene_of(task)
         with shared_surfaces(shared):
             summary = run_scene_quietly(scene, point_dir)
         # free-surface results the point computed itself (0: all reused)
-        record["surface_solves"] = _MEMO_STATS["misses"] - misses
+        record["surface_solves"] = COEFFICIENT_CACHE.stats["misses"] - misses
     except PdebandError as err:
         record.update(status="failed", error=str(err), error_type=type(err).__name__,
                       task_time_s=time.perf_counter() - start, task_finished=time.time())

@@ -174,11 +174,22 @@ class StiffSolver(SolverBase):
             solver.status = "running"
             return True
 
+        def new_solver(t_start, y, t_end, first_step, jacobian):
+            solver = LSODA(
+                fun, t_start, y, t_bound=t_end, rtol=self.rtol, atol=self.atol,
+                jac=jacobian, lband=band, uband=band, max_step=self.max_step,
+                first_step=first_step,
+            )
+            integrator["solver"] = solver
+            self.info["restarts"] = self.info.get("restarts", 0) + 1
+            return solver
+
         def stepper(field, t_start: float, t_end: float) -> float:
             y_now = to_vector(field.data)
             solver = integrator["solver"]
             fresh = (
-                solver is None or not self.continuous or integrator["t"] != t_start
+                solver is None or not self.continuous
+                or abs(integrator["t"] - t_start) > 4 * np.spacing(t_start)
                 or not np.array_equal(integrator["y"], y_now)
                 or not extend(solver, t_end)
             )
@@ -188,18 +199,24 @@ class StiffSolver(SolverBase):
                 if solver is not None:
                     integrator["nfev"] += solver.nfev
                     integrator["njev"] += solver.njev
-                solver = LSODA(
-                    fun, t_start, y_now, t_bound=t_end, rtol=self.rtol, atol=self.atol,
-                    jac=jac, lband=band, uband=band, max_step=self.max_step,
-                    first_step=None if dt is None else min(dt, t_end - t_start),
-                )
-                integrator["solver"] = solver
-                self.info["restarts"] = self.info.get("restarts", 0) + 1
+                solver = new_solver(t_start, y_now, t_end, None if dt is None
+                                    else min(dt, t_end - t_start), jac)
+            # if LSODA gives up, restart the segment with a small first step, then
+            # once more with its own finite-difference Jacobian
+            retries = [((t_end - t_start) * 1e-6, jac), ((t_end - t_start) * 1e-6, None)]
             while solver.status == "running":
                 message = solver.step()
                 self.info["steps"] += 1
                 if solver.status == "failed":
-                    raise NonFiniteStateError(f"LSODA failed at t = {solver.t:.6g} s: {message}")
+                    if not retries:
+                        raise NonFiniteStateError(
+                            f"LSODA failed at t = {solver.t:.6g} s: {message}"
+                        )
+                    integrator["nfev"] += solver.nfev
+                    integrator["njev"] += solver.njev
+                    first_step, jacobian = retries.pop(0)
+                    self.info["retries"] = self.info.get("retries", 0) + 1
+                    solver = new_solver(t_start, y_now, t_end, first_step, jacobian)
             y_end = solver.y.copy()
             if not np.all(np.isfinite(y_end)):
                 raise NonFiniteStateError(f"non-finite state at t = {t_end:.6g} s")
@@ -208,6 +225,8 @@ class StiffSolver(SolverBase):
             integrator["t"], integrator["y"] = t_end, to_vector(field.data)
             self.info["jacobian_evaluations"] = int(integrator["njev"] + solver.njev)
             self.info["rhs_evaluations"] = int(integrator["nfev"] + solver.nfev)
-            return t_end
+            # one ulp past the interrupt: py-pde fires a tracker when t > t_next - atol
+            # with atol = 1e-8 s, which rounds to nothing beyond t = 2^27 s (1.3e8 s)
+            return float(np.nextafter(t_end, math.inf))
 
         return stepper

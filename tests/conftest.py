@@ -5,12 +5,12 @@ from __future__ import annotations
 import pytest
 
 RUN_SPECIES = ("low", "high")
-RUN_FRAMES = 50
+RUN_FRAMES = 51
 
 
 @pytest.fixture(scope="session")
 def run_file(tmp_path_factory):
-    """A two-species run of 50 frames over 1e5 s, bands from about 3e4 s (1 s to make)."""
+    """A two-species run of 51 frames (every 2e3 s to 1e5 s), bands from about 3e4 s."""
     import pde
 
     from pdeband.initial import uniform_with_noise

@@ -12,7 +12,7 @@ from pdeband.cli import main
 from pdeband.errors import ParameterError, PdebandError
 from pdeband.movie import movie_frame_indices, render_movie
 
-FRAMES = 50
+FRAMES = 51  # 0, 2e3, ..., 1e5 s
 
 def _read_frames(path) -> list[np.ndarray]:
     reader = imageio.get_reader(path, "ffmpeg")

@@ -315,7 +315,7 @@ def test_profiles_default_last_frame(tmp_path, run):
 def test_profiles_at_nearest_frames(tmp_path, run):
     fig = plot_profiles(run, [2.1e4, 3.4e4, 1e9, 1e9])  # 1e9: the last frame, once
     ax = fig.axes[0]
-    frames = [int(np.argmin(np.abs(run.times - t))) for t in (2.1e4, 3.4e4)] + [49]
+    frames = [int(np.argmin(np.abs(run.times - t))) for t in (2.1e4, 3.4e4)] + [len(run.times) - 1]
     assert len(ax.lines) == 2 * len(frames)
     for k, frame in enumerate(frames):
         for i in range(2):

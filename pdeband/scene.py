@@ -302,7 +302,15 @@ class Scene:
         return dumps_toml(self.data)
 
 
-def _format_value(value: Any) -> str:
+def toml_value(value: Any) -> str:
+    """A scalar as TOML text (also for ``section.key=value`` overrides).
+
+    Args:
+        value: A bool, string, float or int.
+
+    Returns:
+        str: Its TOML spelling.
+    """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
@@ -326,12 +334,12 @@ def dumps_toml(data: dict) -> str:
         if isinstance(content, list):
             for item in content:
                 lines.append(f"[[{section}]]")
-                lines.extend(f"{k} = {_format_value(v)}" for k, v in item.items())
+                lines.extend(f"{k} = {toml_value(v)}" for k, v in item.items())
                 lines.append("")
         else:
             lines.append(f"[{section}]")
             lines.extend(
-                f"{k} = {_format_value(v)}" for k, v in content.items() if v is not None
+                f"{k} = {toml_value(v)}" for k, v in content.items() if v is not None
             )
             lines.append("")
     return "\n".join(lines)

@@ -70,7 +70,7 @@ import numpy as np
 from .coefficient import COEFFICIENT_CACHE
 from .errors import ParameterError, PdebandError
 from .parametric import THESIS_BAND_TRENDS
-from .scene import SCHEMA, Scene, list_presets, load_scene, scene_from_dict
+from .scene import SCHEMA, Scene, list_presets, load_scene, scene_from_dict, toml_value
 
 SUMMARY_FILE = "summary.h5"
 """Name of the sweep's table in its output directory."""
@@ -253,15 +253,7 @@ def _resolve_base(base: Any, where: str, directory: Path | None) -> str:
     )
 
 
-def _toml_value(value: Any) -> str:
-    """A value as TOML text, for ``section.key=value`` overrides."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
+_toml_value = toml_value  # a value as TOML text, for ``section.key=value`` overrides
 
 
 def _short(value: Any) -> str:

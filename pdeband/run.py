@@ -31,6 +31,7 @@ progress) and writes the run file, pictures and ``summary.json``;
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -42,7 +43,7 @@ import numpy as np
 import pde
 
 from . import __version__
-from .coefficient import CoefficientSettings
+from .coefficient import SegregationCoefficient
 from .errors import ParameterError, PdebandError
 from .initial import end_wall_state, multispecies_start, uniform_with_noise
 from .pdes import SegregationPDE
@@ -158,10 +159,8 @@ def plan_run(scene: Scene) -> RunPlan:
     if variant == "thesis-second-order":
         if n != 2:
             raise ParameterError("model.variant", variant, "two species for thesis-second-order")
-        settings = CoefficientSettings(**{**_settings_dict(scene.coefficient), "order": 2})
+        settings = dataclasses.replace(scene.coefficient, order=2)
         a, b = scene.coefficient_pair()
-        from .coefficient import SegregationCoefficient
-
         table = SegregationCoefficient(scene.surface_model(), (a.friction, b.friction),
                                        settings).gradient_table(scene.coefficient_concentration)
         kwargs["gradient_table"] = table
@@ -236,12 +235,6 @@ def plan_run(scene: Scene) -> RunPlan:
                     "so that a resumed run repeats an uninterrupted one" if solver == "stiff"
                     else f"py-pde '{solver}' with dt = {numerics['dt']:g} s"))
     return RunPlan(scene, parameters, eq, cells, end_time, frame_times, choices, prediction)
-
-
-def _settings_dict(settings: CoefficientSettings) -> dict:
-    from dataclasses import asdict
-
-    return asdict(settings)
 
 
 def _solver_arguments(scene: Scene) -> dict:
